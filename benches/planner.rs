@@ -1,0 +1,2 @@
+//! Planner benchmarks (filled by the planner issue).
+fn main() {}

@@ -1,0 +1,63 @@
+//! The `cybercar` command-line tool: plan trajectories, run the papers' scenarios, sweep seeds.
+//!
+//! Errors: bad input (a malformed file, an infeasible waypoint set, an unknown scenario) prints one
+//! line `error: ...` on stderr and exits 2; any other failure exits 1.
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod plan;
+
+/// Comfortable trajectory planning and sliding-mode tracking control for cybercars and AGVs.
+#[derive(Parser, Debug)]
+#[command(name = "cybercar", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Plan a comfortable trajectory through posed waypoints and print Table 3.
+    Plan(plan::PlanArgs),
+}
+
+/// An error caused by the user's input: reported in one line, exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);
+
+impl InputError {
+    /// Wraps any displayable error as an input error.
+    pub fn from_display(e: impl std::fmt::Display) -> anyhow::Error {
+        anyhow::Error::new(InputError(e.to_string()))
+    }
+}
+
+fn run() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Plan(args) => plan::run(&args),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let input = e.chain().any(|c| c.is::<InputError>());
+            // One line: the whole context chain joined, so the user sees which input and what is wrong.
+            let msg = e
+                .chain()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(": ");
+            eprintln!("error: {}", msg.replace('\n', " "));
+            if input {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}

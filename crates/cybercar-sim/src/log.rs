@@ -1,0 +1,64 @@
+//! What a simulated run records: columnar signals grouped in channels, plus the planned path.
+//!
+//! This is the one shape every consumer reads: the MCAP writer (one topic per channel, one JSON
+//! message per sample with the channel's fields), the figure writer, JSON/CSV output, and the Python
+//! bindings (one numpy array per field).
+
+use std::collections::BTreeMap;
+
+/// Which kind of vehicle a run drove.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VehicleKind {
+    /// Car-like vehicle (kinematic bicycle with steering and speed actuators), Solea & Nunes.
+    Car,
+    /// Differential-drive AGV with two geared DC motors, Soysal.
+    Agv,
+}
+
+/// One group of signals logged at the same instants, e.g. `/state` with fields `x`, `y`, `theta`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Channel {
+    /// Topic name, starting with `/` (`/reference`, `/state`, `/command`, `/errors`, `/controller`).
+    pub topic: String,
+    /// Field names, each with its unit in the docs of the producer (SI: m, s, rad, m/s, m/s^2, N m).
+    pub fields: Vec<String>,
+    /// `data[i][k]` is field `i` at sample `k`; every column has `RunLog::time.len()` entries.
+    pub data: Vec<Vec<f64>>,
+}
+
+impl Channel {
+    /// The column of a field, if the channel has it.
+    pub fn field(&self, name: &str) -> Option<&[f64]> {
+        self.fields
+            .iter()
+            .position(|f| f == name)
+            .map(|i| self.data[i].as_slice())
+    }
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunLog {
+    /// Scenario name.
+    pub scenario: String,
+    /// Vehicle kind.
+    pub vehicle: VehicleKind,
+    /// Logged instants, s (simulated time, ascending).
+    pub time: Vec<f64>,
+    /// The signal groups, all sampled at `time`.
+    pub channels: Vec<Channel>,
+    /// The planned path as an x-y polyline, m (empty when the run has no planned path).
+    pub planned_path: Vec<[f64; 2]>,
+    /// The waypoints the path was planned through: x, y in m, theta in rad.
+    pub waypoints: Vec<[f64; 3]>,
+    /// Metric values keyed as in the reference file's "metrics" object; `None` where not applicable.
+    pub metrics: BTreeMap<String, Option<f64>>,
+}
+
+impl RunLog {
+    /// The channel with this topic, if present.
+    pub fn channel(&self, topic: &str) -> Option<&Channel> {
+        self.channels.iter().find(|c| c.topic == topic)
+    }
+}
