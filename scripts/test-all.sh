@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust (every default member: core, sim, cli, the facade's integration tests)
+# and the Python suites (the bindings, and the independent MCAP reader) in a virtual environment.
+# README's test command; .ci/run calls it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo test"
+cargo test --workspace --exclude cybercar-py
+
+# Python: a virtual environment of the project's own (.venv), created on first use.
+if [ -d python-tests ] || [ -d crates/cybercar-py ]; then
+  echo "== python environment"
+  [ -x .venv/bin/python ] || python3 -m venv .venv
+  .venv/bin/python -m pip install --quiet --upgrade pip
+  .venv/bin/python -m pip install --quiet -r scripts/python-test-requirements.txt
+  if [ -d crates/cybercar-py ]; then
+    .venv/bin/python -m pip install --quiet ./crates/cybercar-py
+  fi
+  echo "== pytest"
+  # The CLI binary the Python tests drive (MCAP files, SIGINT) is the release build.
+  cargo build --release -p cybercar-cli
+  paths=()
+  [ -d python-tests ] && paths+=(python-tests)
+  [ -d crates/cybercar-py/tests ] && paths+=(crates/cybercar-py/tests)
+  .venv/bin/python -m pytest -q "${paths[@]}"
+fi
