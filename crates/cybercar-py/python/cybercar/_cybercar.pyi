@@ -1,0 +1,16 @@
+__all__ = [
+    "__version__",
+    "CybercarError",
+    "PlanError",
+    "ScenarioError",
+    "ConfigError",
+    "SimulationError",
+]
+
+__version__: str
+
+class CybercarError(Exception): ...
+class PlanError(CybercarError, ValueError): ...
+class ScenarioError(CybercarError, ValueError): ...
+class ConfigError(CybercarError, ValueError): ...
+class SimulationError(CybercarError): ...
