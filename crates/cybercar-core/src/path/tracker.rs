@@ -1,0 +1,269 @@
+//! The closest point of a path to the vehicle, tracked from one control step to the next.
+
+use super::{path_point, CurvePoint, PathSegment};
+use crate::reference::PathPoint;
+use crate::scalar::Real;
+
+/// Where the tracker last found the closest path point, with what the path-following laws need.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Projection<S> {
+    /// The closest path point (pose with the path tangent as heading, curvature, arc length).
+    pub point: PathPoint<S>,
+    /// Index of the segment it lies on.
+    pub segment: usize,
+    /// Curve parameter on that segment.
+    pub u: S,
+    /// Signed distance from the path to the query point, m: positive to the left of the path
+    /// tangent.
+    pub offset: S,
+    /// d(curvature)/ds at the point, 1/m^2.
+    pub dcurvature_ds: S,
+}
+
+/// Finds the point of a path closest to a moving query point (the vehicle's control point).
+///
+/// Each [`update`](Self::update) looks only at the segment of the last match and its two
+/// neighbours: a coarse scan of 9 points on each, then Newton's iteration on
+/// (p(u) - q) . p'(u) = 0 that may step onto a neighbouring segment. The cost is bounded and
+/// independent of the path length (no scan of the whole path), nothing allocates, nothing panics.
+/// A query further than one segment away from the last match may lock onto a local minimum:
+/// call [`relocate`](Self::relocate) (a whole-path scan) after a jump.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosestPointTracker<'a, S> {
+    segments: &'a [PathSegment<S>],
+    last: Projection<S>,
+}
+
+/// Samples per segment of the coarse scan (u = 0, 1/8, ..., 1).
+const COARSE: usize = 8;
+/// Newton iterations per update (each may hop to a neighbouring segment).
+const NEWTON_ITERS: usize = 12;
+/// Segment hops allowed per update: the search window.
+const MAX_HOPS: usize = 2;
+
+impl<'a, S: Real> ClosestPointTracker<'a, S> {
+    /// A tracker on the placed segments of a path, starting at the path start.
+    ///
+    /// An empty slice gives a tracker that always returns the default (zero) point.
+    pub fn from_segments(segments: &'a [PathSegment<S>]) -> Self {
+        let mut t = ClosestPointTracker {
+            segments,
+            last: Projection::default(),
+        };
+        t.reset();
+        t
+    }
+
+    /// A tracker on `path`, starting at the path start.
+    #[cfg(feature = "alloc")]
+    pub fn new(path: &'a super::Path<S>) -> Self {
+        Self::from_segments(path.segments())
+    }
+
+    /// Back to the path start.
+    pub fn reset(&mut self) {
+        if let Some(first) = self.segments.first() {
+            let p = first.curve.eval(S::zero());
+            self.last = self.projection_at(0, &p, p.x, p.y);
+        }
+    }
+
+    /// The last projection found.
+    pub fn last(&self) -> &Projection<S> {
+        &self.last
+    }
+
+    /// Searches the whole path (O(number of segments)) for the closest point to (x, y) in m,
+    /// e.g. at start-up away from the path start or after a jump. Later updates search locally.
+    pub fn relocate(&mut self, x: S, y: S) -> PathPoint<S> {
+        let mut best = (0usize, S::zero(), S::zero());
+        let mut found = false;
+        for (i, seg) in self.segments.iter().enumerate() {
+            let (u, d) = coarse(&seg.curve, x, y);
+            if !found || d < best.2 {
+                best = (i, u, d);
+                found = true;
+            }
+        }
+        if !found {
+            return PathPoint::default();
+        }
+        self.refine(best.0, best.1, x, y)
+    }
+
+    /// The path point closest to (x, y) in m, searched near the last match; also updates
+    /// [`last`](Self::last) (signed offset, d(curvature)/ds, segment and u there).
+    pub fn update(&mut self, x: S, y: S) -> PathPoint<S> {
+        if self.segments.is_empty() {
+            return PathPoint::default();
+        }
+        let cur = self.last.segment.min(self.segments.len() - 1);
+        // The last match itself is a candidate, so a steady query keeps its point.
+        let p = self.segments[cur].curve.position(self.last.u);
+        let mut best = (cur, self.last.u, dist2(p, x, y));
+        let lo = cur.saturating_sub(1);
+        let hi = (cur + 1).min(self.segments.len() - 1);
+        for i in lo..=hi {
+            let (u, d) = coarse(&self.segments[i].curve, x, y);
+            if d < best.2 {
+                best = (i, u, d);
+            }
+        }
+        self.refine(best.0, best.1, x, y)
+    }
+
+    /// Newton's iteration from (segment, u), hopping onto neighbours at the segment ends.
+    fn refine(&mut self, mut seg: usize, mut u: S, x: S, y: S) -> PathPoint<S> {
+        let zero = S::zero();
+        let one = S::one();
+        let tol = S::from_f64(1e-12);
+        let mut hops = 0;
+        for _ in 0..NEWTON_ITERS {
+            let c = &self.segments[seg].curve;
+            let (px, py) = c.position(u);
+            let ((dx, dy), (ddx, ddy)) = first_second(c, u);
+            let (ex, ey) = (px - x, py - y);
+            let g = ex * dx + ey * dy;
+            let sq = dx * dx + dy * dy;
+            let gp = sq + ex * ddx + ey * ddy;
+            // Newton where the distance is locally convex, a gradient step otherwise.
+            let denom = if gp > zero { gp } else { sq };
+            // A NaN or zero denominator (a cusp, or NaN input) ends the iteration.
+            if denom.partial_cmp(&zero) != Some(core::cmp::Ordering::Greater) {
+                break;
+            }
+            let next = u - g / denom;
+            if next > one {
+                if seg + 1 < self.segments.len() && hops < MAX_HOPS {
+                    seg += 1;
+                    u = zero;
+                    hops += 1;
+                    continue;
+                }
+                u = one;
+                if g < zero {
+                    break;
+                }
+            } else if next < zero {
+                if seg > 0 && hops < MAX_HOPS {
+                    seg -= 1;
+                    u = one;
+                    hops += 1;
+                    continue;
+                }
+                u = zero;
+                if g > zero {
+                    break;
+                }
+            } else {
+                let step = (next - u).abs();
+                u = next;
+                if step < tol {
+                    break;
+                }
+            }
+        }
+        let p = self.segments[seg].curve.eval(u);
+        self.last = self.projection_at(seg, &p, x, y);
+        self.last.point
+    }
+
+    fn projection_at(&self, seg: usize, p: &CurvePoint<S>, x: S, y: S) -> Projection<S> {
+        let placed = &self.segments[seg];
+        let s = placed.s_start + placed.curve.arc_length_to(p.u);
+        let (sin, cos) = p.theta.sin_cos();
+        Projection {
+            point: path_point(p, s),
+            segment: seg,
+            u: p.u,
+            offset: cos * (y - p.y) - sin * (x - p.x),
+            dcurvature_ds: p.dcurvature_ds(),
+        }
+    }
+}
+
+#[inline]
+fn dist2<S: Real>(p: (S, S), x: S, y: S) -> S {
+    let (dx, dy) = (p.0 - x, p.1 - y);
+    dx * dx + dy * dy
+}
+
+/// The best of the coarse samples of one curve: (u, squared distance).
+fn coarse<S: Real>(c: &super::QuinticSegment<S>, x: S, y: S) -> (S, S) {
+    let n = S::from_f64(COARSE as f64);
+    let mut best = (S::zero(), dist2(c.position(S::zero()), x, y));
+    for i in 1..=COARSE {
+        let u = S::from_f64(i as f64) / n;
+        let d = dist2(c.position(u), x, y);
+        if d < best.1 {
+            best = (u, d);
+        }
+    }
+    best
+}
+
+/// dp/du and d2p/du2 at u.
+#[inline]
+fn first_second<S: Real>(c: &super::QuinticSegment<S>, u: S) -> ((S, S), (S, S)) {
+    let (cx, cy) = c.coefficients();
+    let d = |k: &[S; 6]| {
+        let f = S::from_f64;
+        let d1 = (((f(5.0) * k[5] * u + f(4.0) * k[4]) * u + f(3.0) * k[3]) * u + f(2.0) * k[2])
+            * u
+            + k[1];
+        let d2 = ((f(20.0) * k[5] * u + f(12.0) * k[4]) * u + f(6.0) * k[3]) * u + f(2.0) * k[2];
+        (d1, d2)
+    };
+    let (dx, ddx) = d(&cx);
+    let (dy, ddy) = d(&cy);
+    ((dx, dy), (ddx, ddy))
+}
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    use super::super::Path;
+    use super::*;
+    use crate::reference::Pose;
+    use core::f64::consts::FRAC_PI_2;
+
+    fn l_path() -> Path<f64> {
+        Path::through(&[
+            Pose::new(3.0, 7.0, 0.0),
+            Pose::new(20.0, 7.0, 0.0),
+            Pose::new(22.0, 9.0, FRAC_PI_2),
+            Pose::new(22.0, 18.0, FRAC_PI_2),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn follows_a_point_moving_along_an_offset_path() {
+        let path = l_path();
+        let mut t = ClosestPointTracker::new(&path);
+        let mut s = 0.0;
+        let offset = 0.3;
+        while s < path.length() {
+            let p = path.point_at(s);
+            // A query 0.3 m to the left of the path point at s: its projection is that point.
+            let (sn, cs) = p.pose.theta.sin_cos();
+            let got = t.update(p.pose.x - offset * sn, p.pose.y + offset * cs);
+            // Newton to 1e-12 in u; s and the pose agree to ~1e-9 (curvature 0.3 m from a turn
+            // of radius > 1 m keeps the projection unique).
+            assert!((got.s - s).abs() < 1e-8, "s {s}: got {}", got.s);
+            assert!((t.last().offset - offset).abs() < 1e-8);
+            s += 0.05;
+        }
+    }
+
+    #[test]
+    fn clamps_at_the_ends_and_relocates() {
+        let path = l_path();
+        let mut t = ClosestPointTracker::new(&path);
+        let p = t.update(-5.0, 7.0);
+        assert_eq!(p.s, 0.0);
+        let far = t.relocate(22.5, 30.0);
+        assert!((far.s - path.length()).abs() < 1e-9);
+        t.reset();
+        assert_eq!(t.last().segment, 0);
+    }
+}
