@@ -1,1 +1,30 @@
-//! (in progress: see the controllers issue)
+//! The sliding-mode laws of both papers, `no_std`, allocation-free, generic over [`Real`].
+//!
+//! - [`tracking`]: trajectory tracking for the car (Solea & Nunes Sec. 3.1, Eq. 19-28).
+//! - [`path_following`]: path following with and without look-ahead (Sec. 3.2, Eq. 29-35).
+//!
+//! Shared pieces: [`errors`] (Eq. 13-14, 29-31), [`switching`] (sign, saturation, boundary layer),
+//! [`reaching`] (Eq. 22-24), [`config`] (typed validation error, actuator limits and guards).
+//!
+//! Each controller is a `Config` in f64 (validated once, converted to the loop's scalar), a small
+//! `State`, and a `step(&mut self, &input, dt) -> Output` that never fails, never allocates and
+//! returns every term of the law.
+//!
+//! [`Real`]: crate::Real
+
+pub mod config;
+pub mod errors;
+pub mod path_following;
+pub mod reaching;
+pub mod switching;
+pub mod tracking;
+
+pub use config::{CarLimits, ConfigError};
+pub use errors::{control_point, PathError, TrackingError};
+pub use path_following::{
+    PathFollowingConfig, PathFollowingInput, PathFollowingOutput, PathFollowingSmc,
+    PathFollowingState, PAPER_LOOK_AHEAD,
+};
+pub use reaching::{Reaching, ReachingGains, ReachingLaw};
+pub use switching::{Switch, Switching};
+pub use tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState};

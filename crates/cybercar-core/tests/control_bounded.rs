@@ -1,0 +1,194 @@
+//! Every controller returns finite commands within its configured limits for any finite input,
+//! including the singular points: v_r = 0, theta_e = +-pi/2, v_r cos(theta_e) + k0 sgn(ye) = 0.
+use cybercar_core::control::{
+    CarLimits, PathFollowingConfig, PathFollowingInput, PathFollowingSmc, TrackingConfig,
+    TrackingInput, TrackingSmc, PAPER_LOOK_AHEAD,
+};
+use cybercar_core::{Fix, PathPoint, Pose, Real, RefSample};
+use proptest::prelude::*;
+use std::f64::consts::FRAC_PI_2;
+
+fn pose() -> impl Strategy<Value = Pose<f64>> {
+    (-1e3..1e3f64, -1e3..1e3f64, -20.0..20.0f64).prop_map(|(x, y, t)| Pose::new(x, y, t))
+}
+
+/// Speeds with v = 0 and tiny speeds drawn often.
+fn speed() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), -1e-3..1e-3f64, -20.0..20.0f64]
+}
+
+/// Headings relative to the reference with +-pi/2 drawn often.
+fn rel_heading() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(FRAC_PI_2), Just(-FRAC_PI_2), -4.0..4.0f64]
+}
+
+fn reference() -> impl Strategy<Value = RefSample<f64>> {
+    (
+        pose(),
+        speed(),
+        -5.0..5.0f64,
+        -2.0..2.0f64,
+        -10.0..10.0f64,
+        -10.0..10.0f64,
+    )
+        .prop_map(|(pose, v, w, curvature, accel_long, w_dot)| RefSample {
+            t: 0.0,
+            s: 0.0,
+            pose,
+            v,
+            w,
+            curvature,
+            accel_long,
+            accel_lat: curvature * v * v,
+            w_dot,
+            steering: 0.0,
+        })
+}
+
+fn conv_pose<S: Real>(p: &Pose<f64>) -> Pose<S> {
+    Pose::new(S::from_f64(p.x), S::from_f64(p.y), S::from_f64(p.theta))
+}
+
+fn conv_ref<S: Real>(r: &RefSample<f64>) -> RefSample<S> {
+    let c = S::from_f64;
+    RefSample {
+        t: c(r.t),
+        s: c(r.s),
+        pose: conv_pose(&r.pose),
+        v: c(r.v),
+        w: c(r.w),
+        curvature: c(r.curvature),
+        accel_long: c(r.accel_long),
+        accel_lat: c(r.accel_lat),
+        w_dot: c(r.w_dot),
+        steering: c(r.steering),
+    }
+}
+
+/// Within [lo, hi] and finite. The limits are compared as the controller holds them, rounded to
+/// `S` (pi/3 in f32 is 4e-8 above its f64 value).
+fn within<S: Real>(x: S, lo: f64, hi: f64) -> bool {
+    let (lo, hi) = (S::from_f64(lo).to_f64(), S::from_f64(hi).to_f64());
+    let x = x.to_f64();
+    x.is_finite() && x >= lo && x <= hi
+}
+
+fn check_tracking<S: Real>(
+    r: &RefSample<f64>,
+    pose: &Pose<f64>,
+    v: f64,
+    phi: f64,
+    dt: f64,
+    steps: usize,
+) -> Result<(), TestCaseError> {
+    let cfg = TrackingConfig::default();
+    let lim = CarLimits::default();
+    let mut c = TrackingSmc::<S>::new(&cfg).unwrap();
+    let input = TrackingInput {
+        reference: conv_ref(r),
+        pose: conv_pose(pose),
+        speed: S::from_f64(v),
+        steering: S::from_f64(phi),
+    };
+    for _ in 0..steps {
+        let out = c.step(&input, S::from_f64(dt));
+        prop_assert!(
+            within(out.steering, -lim.steering_max, lim.steering_max),
+            "{out:?}"
+        );
+        prop_assert!(within(out.accel, -lim.accel_max, lim.accel_max), "{out:?}");
+        prop_assert!(within(out.speed, lim.speed_min, lim.speed_max), "{out:?}");
+    }
+    Ok(())
+}
+
+fn check_path<S: Real>(
+    look_ahead: f64,
+    point: &Pose<f64>,
+    curvature: f64,
+    pose: &Pose<f64>,
+    v: f64,
+    phi: f64,
+    accel: f64,
+    dt: f64,
+) -> Result<(), TestCaseError> {
+    let cfg = PathFollowingConfig {
+        look_ahead,
+        path_rotation: look_ahead == 0.0,
+        ..PathFollowingConfig::default()
+    };
+    let lim = cfg.limits;
+    let mut c = PathFollowingSmc::<S>::new(&cfg).unwrap();
+    let input = PathFollowingInput {
+        point: PathPoint {
+            pose: conv_pose(point),
+            curvature: S::from_f64(curvature),
+            s: S::zero(),
+        },
+        pose: conv_pose(pose),
+        speed: S::from_f64(v),
+        steering: S::from_f64(phi),
+        accel: S::from_f64(accel),
+    };
+    for _ in 0..3 {
+        let out = c.step(&input, S::from_f64(dt));
+        prop_assert!(
+            within(out.steering, -lim.steering_max, lim.steering_max),
+            "{out:?}"
+        );
+        prop_assert!(
+            within(
+                out.steering_rate,
+                -lim.steering_rate_max,
+                lim.steering_rate_max
+            ),
+            "{out:?}"
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    #[test]
+    fn tracking_commands_are_finite_and_limited(
+        r in reference(),
+        offset in (-50.0..50.0f64, -50.0..50.0f64),
+        rel in rel_heading(),
+        v in speed(),
+        phi in -3.0..3.0f64,
+        dt in 1e-4..0.2f64,
+    ) {
+        let pose = Pose::new(r.pose.x + offset.0, r.pose.y + offset.1, r.pose.theta + rel);
+        check_tracking::<f64>(&r, &pose, v, phi, dt, 3)?;
+        check_tracking::<f32>(&r, &pose, v, phi, dt, 3)?;
+        check_tracking::<Fix>(&r, &pose, v, phi, dt, 3)?;
+    }
+
+    #[test]
+    fn tracking_on_the_reference_at_rest_with_ye_negative(ye in -1.0..0.0f64, dt in 1e-3..0.1f64) {
+        // v_r cos(theta_e) + k0 sgn(ye) = -k0 sat(ye/0.5) when v_r = 0: the divisor guard's case.
+        let r = RefSample { pose: Pose::new(0.0, 0.0, 0.0), ..RefSample::default() };
+        let pose = Pose::new(0.0, ye, 0.0);
+        check_tracking::<f64>(&r, &pose, 0.0, 0.0, dt, 5)?;
+    }
+
+    #[test]
+    fn path_following_commands_are_finite_and_limited(
+        point in pose(),
+        curvature in -2.0..2.0f64,
+        offset in (-5.0..5.0f64, -5.0..5.0f64),
+        rel in rel_heading(),
+        v in speed(),
+        phi in -3.0..3.0f64,
+        accel in -5.0..5.0f64,
+        dt in 1e-4..0.2f64,
+        look_ahead in prop_oneof![Just(0.0), Just(PAPER_LOOK_AHEAD), 0.1..5.0f64],
+    ) {
+        let pose = Pose::new(point.x + offset.0, point.y + offset.1, point.theta + rel);
+        check_path::<f64>(look_ahead, &point, curvature, &pose, v, phi, accel, dt)?;
+        check_path::<f32>(look_ahead, &point, curvature, &pose, v, phi, accel, dt)?;
+        check_path::<Fix>(look_ahead, &point, curvature, &pose, v, phi, accel, dt)?;
+    }
+}
