@@ -1,5 +1,11 @@
 //! cybercar-sim: plants with actuator dynamics, noise and disturbances, the papers' scenarios, and
 //! the metrics of Table 4.
+pub mod actuators;
+pub mod error;
+pub mod integrate;
 pub mod log;
+pub mod noise;
+pub mod plants;
 
+pub use error::SimError;
 pub use log::{Channel, RunLog, VehicleKind};

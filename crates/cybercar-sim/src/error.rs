@@ -1,0 +1,84 @@
+//! The simulator's typed error: which input is wrong and how.
+
+/// Everything that can go wrong building or loading a simulation (never during a step).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A physical or numerical parameter is out of its valid range.
+    #[error("invalid parameter `{name}`: {reason}")]
+    InvalidParameter {
+        /// Dotted name of the parameter as in the scenario file, e.g. `vehicle.wheelbase_m`.
+        name: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A scenario file could not be parsed; the message names the field and line.
+    #[error("scenario {origin}: {message}")]
+    Parse {
+        /// File path or built-in name the text came from.
+        origin: String,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A scenario name that is neither a built-in nor a readable file.
+    #[error(
+        "unknown scenario `{0}` (not a built-in; `cybercar list` shows them) and no such file"
+    )]
+    UnknownScenario(String),
+    /// A scenario file that exists but cannot be read.
+    #[error("cannot read scenario file {path}: {reason}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS error.
+        reason: String,
+    },
+    /// The trajectory planner rejected the scenario's path.
+    #[error("path: {0}")]
+    Planner(String),
+    /// A controller configuration was rejected by the core.
+    #[error("controller: {0}")]
+    Controller(String),
+}
+
+impl SimError {
+    /// Shorthand for [`SimError::InvalidParameter`].
+    pub fn invalid(name: impl Into<String>, reason: impl Into<String>) -> Self {
+        SimError::InvalidParameter {
+            name: name.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Checks that a parameter is finite and strictly positive.
+pub(crate) fn positive(name: &str, v: f64) -> Result<f64, SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SimError::invalid(
+            name,
+            format!("must be finite and > 0, got {v}"),
+        ))
+    }
+}
+
+/// Checks that a parameter is finite and non-negative.
+pub(crate) fn non_negative(name: &str, v: f64) -> Result<f64, SimError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(SimError::invalid(
+            name,
+            format!("must be finite and >= 0, got {v}"),
+        ))
+    }
+}
+
+/// Checks that a parameter is finite.
+pub(crate) fn finite(name: &str, v: f64) -> Result<f64, SimError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(SimError::invalid(name, format!("must be finite, got {v}")))
+    }
+}

@@ -1,0 +1,206 @@
+//! The paper's input disturbance and optional measurement noise, seeded and deterministic.
+//!
+//! Solea & Nunes add "Gaussian random noise with zero mean and variance 0.05" to the inputs, but say
+//! neither at which rate nor to which input. A fresh sample every 1 ms step is nearly all filtered by
+//! the 5 Hz steering servo (output r.m.s. ~ sqrt(0.05 * 1e-3 * wn / (4 D)) = 0.024 rad) and, on the
+//! speed command, passes straight into dv/dt = (v_c - v) / tau (r.m.s. 0.22 / 0.25 = 0.9 m/s^2),
+//! which Table 4 column C (r.m.s. longitudinal acceleration 0.151, *below* case A) rules out. So a
+//! sample is held for `hold_s` (a zero-order-hold noise source, as a Simulink "Random Number" block
+//! with a sample time gives) and enters where `entry` says. The default, steering only with a
+//! 0.1 s hold, is the choice that reproduces column C's pattern (see the crate's Table 4 tests).
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{finite, non_negative, positive, SimError};
+
+/// Where the input disturbance is added.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoiseEntry {
+    /// To the steering command (rad).
+    #[default]
+    Steering,
+    /// To the speed command (m/s).
+    Speed,
+    /// Independent samples to both.
+    Both,
+}
+
+/// Noise settings of a scenario (`[noise]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseConfig {
+    /// Mean of the input disturbance (paper: 0).
+    pub mean: f64,
+    /// Variance of the input disturbance (paper: 0.05); 0 switches it off.
+    pub variance: f64,
+    /// How long each sample is held, s (rounded to whole control periods, at least one).
+    pub hold_s: f64,
+    /// Which command the disturbance enters.
+    pub entry: NoiseEntry,
+    /// Standard deviation of Gaussian noise on the measured position, m (0: off).
+    pub position_std_m: f64,
+    /// Standard deviation of Gaussian noise on the measured heading, rad (0: off).
+    pub heading_std_rad: f64,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        NoiseConfig {
+            mean: 0.0,
+            variance: 0.0,
+            hold_s: 0.1,
+            entry: NoiseEntry::Steering,
+            position_std_m: 0.0,
+            heading_std_rad: 0.0,
+        }
+    }
+}
+
+impl NoiseConfig {
+    /// The paper's disturbance (mean 0, variance 0.05) with the default hold and entry.
+    pub fn paper() -> Self {
+        NoiseConfig {
+            variance: 0.05,
+            ..Default::default()
+        }
+    }
+}
+
+/// Additive input disturbance of one run: call [`InputNoise::next`] once per control period.
+#[derive(Clone, Debug)]
+pub struct InputNoise {
+    rng: ChaCha8Rng,
+    meas_rng: ChaCha8Rng,
+    normal: Option<Normal<f64>>,
+    entry: NoiseEntry,
+    hold_steps: u64,
+    count: u64,
+    current: (f64, f64),
+    pos_std: f64,
+    heading_std: f64,
+}
+
+impl InputNoise {
+    /// Builds the noise source for control period `period_s` from the seed.
+    pub fn new(cfg: &NoiseConfig, period_s: f64, seed: u64) -> Result<Self, SimError> {
+        finite("noise.mean", cfg.mean)?;
+        non_negative("noise.variance", cfg.variance)?;
+        positive("noise.hold_s", cfg.hold_s)?;
+        non_negative("noise.position_std_m", cfg.position_std_m)?;
+        non_negative("noise.heading_std_rad", cfg.heading_std_rad)?;
+        let normal = if cfg.variance > 0.0 {
+            Some(
+                Normal::new(cfg.mean, cfg.variance.sqrt())
+                    .map_err(|e| SimError::invalid("noise.variance", e.to_string()))?,
+            )
+        } else {
+            None
+        };
+        let mut meas_rng = ChaCha8Rng::seed_from_u64(seed);
+        // A separate stream, so switching measurement noise on does not change the input noise.
+        meas_rng.set_stream(1);
+        Ok(InputNoise {
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            meas_rng,
+            normal,
+            entry: cfg.entry,
+            hold_steps: ((cfg.hold_s / period_s).round() as u64).max(1),
+            count: 0,
+            current: (0.0, 0.0),
+            pos_std: cfg.position_std_m,
+            heading_std: cfg.heading_std_rad,
+        })
+    }
+
+    /// Control periods each sample is held.
+    pub fn hold_steps(&self) -> u64 {
+        self.hold_steps
+    }
+
+    /// The disturbance for this control period: (steering rad, speed m/s). Allocation-free.
+    #[inline]
+    pub fn next(&mut self) -> (f64, f64) {
+        if let Some(normal) = self.normal {
+            if self.count % self.hold_steps == 0 {
+                let mut draw = || normal.sample(&mut self.rng);
+                self.current = match self.entry {
+                    NoiseEntry::Steering => (draw(), 0.0),
+                    NoiseEntry::Speed => (0.0, draw()),
+                    NoiseEntry::Both => {
+                        let a = draw();
+                        (a, draw())
+                    }
+                };
+            }
+            self.count += 1;
+        }
+        self.current
+    }
+
+    /// Measurement noise for (x m, y m, heading rad); zeros when off.
+    #[inline]
+    pub fn measurement(&mut self) -> (f64, f64, f64) {
+        if self.pos_std == 0.0 && self.heading_std == 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let mut g = |s: f64| {
+            if s > 0.0 {
+                // Normal::new cannot fail for a finite positive s (checked in new()).
+                Normal::new(0.0, s).map_or(0.0, |n| n.sample(&mut self.meas_rng))
+            } else {
+                0.0
+            }
+        };
+        let x = g(self.pos_std);
+        let y = g(self.pos_std);
+        (x, y, g(self.heading_std))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(seed: u64, n: usize) -> Vec<(f64, f64)> {
+        let mut noise = InputNoise::new(&NoiseConfig::paper(), 1e-3, seed).unwrap();
+        (0..n).map(|_| noise.next()).collect()
+    }
+
+    #[test]
+    fn same_seed_same_noise_other_seed_other_noise() {
+        assert_eq!(run(7, 1000), run(7, 1000));
+        assert_ne!(run(7, 1000), run(8, 1000));
+    }
+
+    #[test]
+    fn samples_are_held_and_have_the_paper_variance() {
+        let v = run(3, 2_000_000);
+        // Held for 100 steps of 1 ms.
+        assert!(v[..100].iter().all(|s| *s == v[0]) && v[100] != v[0]);
+        let draws: Vec<f64> = v.iter().step_by(100).map(|s| s.0).collect();
+        let n = draws.len() as f64;
+        let mean = draws.iter().sum::<f64>() / n;
+        let var = draws.iter().map(|d| (d - mean) * (d - mean)).sum::<f64>() / n;
+        // 20 000 draws: the sample variance's standard error is 0.05 sqrt(2/n) = 5e-4; allow 4 sigma.
+        assert!((var - 0.05).abs() < 2e-3, "variance {var}");
+        assert!(mean.abs() < 4.0 * (0.05f64 / n).sqrt(), "mean {mean}");
+        assert!(
+            v.iter().all(|s| s.1 == 0.0),
+            "steering entry leaves the speed alone"
+        );
+    }
+
+    #[test]
+    fn rejects_negative_variance() {
+        let cfg = NoiseConfig {
+            variance: -1.0,
+            ..Default::default()
+        };
+        let e = InputNoise::new(&cfg, 1e-3, 0).unwrap_err();
+        assert!(e.to_string().contains("noise.variance"));
+    }
+}

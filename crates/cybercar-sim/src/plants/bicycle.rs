@@ -1,0 +1,192 @@
+//! The cybercar: the kinematic bicycle of Solea & Nunes Eq. 12 driven through the actuators of
+//! Eq. 36.
+//!
+//! ```text
+//! x' = v cos(theta),  y' = v sin(theta),  theta' = v tan(phi) / l
+//! ```
+//! (x, y) is the rear-axle midpoint, `phi` the actual front-wheel angle and `v` the actual speed, both
+//! outputs of [`Actuators`]. Per control period the commands are held; each of the `substeps`
+//! sub-steps advances the actuators exactly and the kinematics by RK4, fed with the actuator outputs
+//! at the start, middle and end of the sub-step.
+
+use cybercar_core::{wrap_angle, Pose};
+
+use crate::actuators::{ActuatorConfig, Actuators};
+use crate::error::{positive, SimError};
+use crate::integrate::rk4;
+
+/// Default wheelbase, m. The paper does not give l. Fig. 9's steering peaks of about +-55 deg on the
+/// 2 m-radius quarter turns of the Solea path need atan(l * kappa_max) ~ 55 deg; the planned quintic
+/// turns peak near kappa ~ 0.7 1/m, so l ~ 2 m (a 1.2 m cybercar would stay under 40 deg).
+pub const DEFAULT_WHEELBASE_M: f64 = 2.0;
+
+/// The kinematic bicycle with its actuators.
+#[derive(Clone, Debug)]
+pub struct Bicycle {
+    wheelbase: f64,
+    substeps: usize,
+    h: f64,
+    act: Actuators,
+    /// x, y (m), theta (rad, continuous: not wrapped, so RK4 never sees a jump).
+    q: [f64; 3],
+    yaw_rate: f64,
+    steering_cmd: f64,
+    speed_cmd: f64,
+}
+
+impl Bicycle {
+    /// A bicycle of wheelbase `wheelbase_m` for control period `period_s` split into `substeps`.
+    pub fn new(
+        wheelbase_m: f64,
+        actuators: ActuatorConfig,
+        period_s: f64,
+        substeps: usize,
+    ) -> Result<Self, SimError> {
+        positive("vehicle.wheelbase_m", wheelbase_m)?;
+        positive("period_s", period_s)?;
+        if substeps == 0 {
+            return Err(SimError::invalid("substeps", "must be at least 1"));
+        }
+        let h = period_s / substeps as f64;
+        Ok(Bicycle {
+            wheelbase: wheelbase_m,
+            substeps,
+            h,
+            act: Actuators::new(actuators, h)?,
+            q: [0.0; 3],
+            yaw_rate: 0.0,
+            steering_cmd: 0.0,
+            speed_cmd: 0.0,
+        })
+    }
+
+    /// Puts the car at `pose` with speed `v` m/s and wheel angle `steering` rad (rates zero).
+    pub fn reset(&mut self, pose: Pose<f64>, speed: f64, steering: f64) {
+        self.q = [pose.x, pose.y, pose.theta];
+        self.act.reset(steering, speed);
+        self.steering_cmd = self.act.steering();
+        self.speed_cmd = speed;
+        self.yaw_rate = speed * self.act.steering().tan() / self.wheelbase;
+    }
+
+    /// Advances one control period with the commands held (steering rad, speed m/s), after
+    /// saturating them to the actuator limits. Allocation-free.
+    #[inline]
+    pub fn step(&mut self, steering_cmd: f64, speed_cmd: f64) {
+        let (sc, vc) = self.act.saturate(steering_cmd, speed_cmd);
+        self.steering_cmd = sc;
+        self.speed_cmd = vc;
+        let l = self.wheelbase;
+        for _ in 0..self.substeps {
+            let st = self.act.advance(sc, vc);
+            let (tan, v) = (
+                [
+                    st.steering[0].tan(),
+                    st.steering[1].tan(),
+                    st.steering[2].tan(),
+                ],
+                st.speed,
+            );
+            self.q = rk4(self.q, self.h, |k, q| {
+                let (s, c) = q[2].sin_cos();
+                [v[k] * c, v[k] * s, v[k] * tan[k] / l]
+            });
+        }
+        self.yaw_rate = self.act.speed() * self.act.steering().tan() / l;
+    }
+
+    /// Pose with heading wrapped to (-pi, pi].
+    #[inline]
+    pub fn pose(&self) -> Pose<f64> {
+        Pose::new(self.q[0], self.q[1], wrap_angle(self.q[2]))
+    }
+
+    /// Actual speed, m/s.
+    #[inline]
+    pub fn speed(&self) -> f64 {
+        self.act.speed()
+    }
+
+    /// Actual front-wheel angle, rad.
+    #[inline]
+    pub fn steering(&self) -> f64 {
+        self.act.steering()
+    }
+
+    /// Yaw rate theta' = v tan(phi) / l, rad/s.
+    #[inline]
+    pub fn yaw_rate(&self) -> f64 {
+        self.yaw_rate
+    }
+
+    /// Longitudinal acceleration dv/dt of the car, m/s^2 (from the held, saturated speed command).
+    #[inline]
+    pub fn accel_long(&self) -> f64 {
+        self.act.acceleration(self.speed_cmd)
+    }
+
+    /// Lateral (centripetal) acceleration v theta', m/s^2.
+    #[inline]
+    pub fn accel_lat(&self) -> f64 {
+        self.act.speed() * self.yaw_rate
+    }
+
+    /// The last applied (saturated) commands: steering rad, speed m/s.
+    #[inline]
+    pub fn applied_commands(&self) -> (f64, f64) {
+        (self.steering_cmd, self.speed_cmd)
+    }
+
+    /// Wheelbase, m.
+    pub fn wheelbase(&self) -> f64 {
+        self.wheelbase
+    }
+
+    /// The actuators (state and configuration).
+    pub fn actuators(&self) -> &Actuators {
+        &self.act
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_steering_drives_the_circle_of_radius_l_over_tan() {
+        // Start at speed 1 m/s with the wheel at 0.2 rad held: a circle of radius l / tan(0.2).
+        let mut car = Bicycle::new(2.0, ActuatorConfig::default(), 1e-3, 1).unwrap();
+        car.reset(Pose::new(0.0, 0.0, 0.0), 1.0, 0.2);
+        let r = 2.0 / 0.2f64.tan();
+        let t_turn = 2.0 * std::f64::consts::PI * r;
+        let n = (t_turn / 1e-3).round() as usize;
+        for _ in 0..n {
+            car.step(0.2, 1.0);
+            // Centre of the circle is (0, r): every point stays on it.
+            let p = car.pose();
+            let d = (p.x * p.x + (p.y - r) * (p.y - r)).sqrt();
+            // RK4 at 1 ms on a 9.9 m radius: the radial drift over a turn is ~1e-12 m per step.
+            assert!((d - r).abs() < 1e-8, "radius {d} vs {r}");
+        }
+        assert!((car.accel_lat() - 1.0 / r).abs() < 1e-9);
+    }
+
+    #[test]
+    fn substeps_agree_with_single_step() {
+        // Exact actuators and RK4 kinematics: 1 and 10 sub-steps differ by O(h^4) only.
+        let run = |sub| {
+            let mut car = Bicycle::new(2.0, ActuatorConfig::default(), 1e-2, sub).unwrap();
+            car.reset(Pose::new(0.0, 0.0, 0.0), 0.0, 0.0);
+            for k in 0..1000 {
+                car.step(0.3 * (k as f64 * 0.01).sin(), 1.5);
+            }
+            car.pose()
+        };
+        let (a, b) = (run(1), run(10));
+        // 10 s of driving, 1.5 m/s: positions agree to 1e-6 m (RK4 error at h = 10 ms).
+        assert!(
+            (a.x - b.x).abs() < 1e-6 && (a.y - b.y).abs() < 1e-6,
+            "{a:?} {b:?}"
+        );
+    }
+}

@@ -1,0 +1,3 @@
+//! The simulated vehicles: the cybercar's kinematic bicycle with actuators, and Soysal's AGV.
+pub mod agv;
+pub mod bicycle;
