@@ -4,8 +4,11 @@ pub mod actuators;
 pub mod error;
 pub mod integrate;
 pub mod log;
+pub mod metrics;
 pub mod noise;
 pub mod plants;
+pub mod scenario;
 
 pub use error::SimError;
 pub use log::{Channel, RunLog, VehicleKind};
+pub use scenario::Scenario;

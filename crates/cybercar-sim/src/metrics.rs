@@ -1,0 +1,402 @@
+//! The metrics of a run: every row of Solea & Nunes Table 4 (keys as in the reference file's
+//! "metrics" object) plus time to converge, peak commands, chattering indices and the AGV's
+//! velocity / direction errors. Accumulated at every control step (not from the decimated log),
+//! allocation-free except for the AGV's error history, which is preallocated.
+//!
+//! Definitions (all over the whole run unless said):
+//! - longitudinal / lateral / angular error: x_e, y_e, theta_e of Eq. 13 against the virtual car
+//!   (trajectory tracking), or y_e, theta_e of Eq. 29 against the closest path point (path following:
+//!   the longitudinal rows do not apply and are null, as Table 4's dashes).
+//! - lateral acceleration v * theta' and longitudinal dv/dt of the *real* vehicle; overall
+//!   aw = 1.4 sqrt(awx^2 + awy^2) (Eq. 3).
+//! - time to converge: from the start, the first instant after which the position errors stay inside
+//!   `metrics.converge_position_m` (AGV: velocity and direction inside their bands) until the end
+//!   or the first disturbance.
+//! - chattering index: total variation of the command per second, sum |u_k - u_{k-1}| / duration
+//!   (rad/s for steering; N m/s for torque, mean of the two motors).
+//! - disturbance recovery (AGV): the pre-disturbance level L is the r.m.s. of the normalised error
+//!   e = max(|e_v| / band_v, |e_phi| / band_phi) over the second before the onset; recovery is the
+//!   time from the end of the disturbance to the first 0.5 s window whose r.m.s. is within 1.05 L.
+
+use std::collections::BTreeMap;
+
+/// The Table 4 keys, in the paper's row order.
+pub const TABLE4_KEYS: [&str; 11] = [
+    "max_longitudinal_error_m",
+    "rms_longitudinal_error_m",
+    "max_lateral_error_m",
+    "rms_lateral_error_m",
+    "max_angular_error_rad",
+    "rms_angular_error_rad",
+    "max_lateral_accel_m_s2",
+    "rms_lateral_accel_m_s2",
+    "max_longitudinal_accel_m_s2",
+    "rms_longitudinal_accel_m_s2",
+    "overall_rms_accel_m_s2",
+];
+
+/// The further keys every run reports (null where they do not apply).
+pub const EXTRA_KEYS: [&str; 12] = [
+    "time_to_converge_s",
+    "peak_steering_command_rad",
+    "peak_speed_command_m_s",
+    "peak_torque_command_nm",
+    "chattering_index_steering_rad_s",
+    "chattering_index_torque_nm_s",
+    "max_velocity_error_m_s",
+    "rms_velocity_error_m_s",
+    "max_direction_error_rad",
+    "rms_direction_error_rad",
+    "disturbance_recovery_s",
+    "duration_s",
+];
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Stat {
+    max_abs: f64,
+    sum_sq: f64,
+    n: u64,
+}
+
+impl Stat {
+    #[inline]
+    fn add(&mut self, x: f64) {
+        let a = x.abs();
+        if a > self.max_abs {
+            self.max_abs = a;
+        }
+        self.sum_sq += x * x;
+        self.n += 1;
+    }
+    fn max(&self) -> Option<f64> {
+        (self.n > 0).then_some(self.max_abs)
+    }
+    fn rms(&self) -> Option<f64> {
+        (self.n > 0).then(|| (self.sum_sq / self.n as f64).sqrt())
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Variation {
+    prev: Option<f64>,
+    total: f64,
+    peak: f64,
+    used: bool,
+}
+
+impl Variation {
+    #[inline]
+    fn add(&mut self, u: f64) {
+        if let Some(p) = self.prev {
+            self.total += (u - p).abs();
+        }
+        self.prev = Some(u);
+        self.peak = self.peak.max(u.abs());
+        self.used = true;
+    }
+}
+
+/// What a step contributes: `None` where the quantity does not exist for the run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepSample {
+    /// Time, s.
+    pub t: f64,
+    /// Longitudinal error x_e, m (tracking only).
+    pub xe: Option<f64>,
+    /// Lateral error y_e, m.
+    pub ye: Option<f64>,
+    /// Angular error theta_e, rad.
+    pub theta_e: Option<f64>,
+    /// Lateral acceleration of the vehicle, m/s^2.
+    pub accel_lat: Option<f64>,
+    /// Longitudinal acceleration of the vehicle, m/s^2.
+    pub accel_long: Option<f64>,
+    /// Steering command from the controller, rad.
+    pub steering_cmd: Option<f64>,
+    /// Speed command from the controller, m/s.
+    pub speed_cmd: Option<f64>,
+    /// Motor torque commands (right, left), N m.
+    pub torque_cmd: Option<(f64, f64)>,
+    /// AGV velocity error v_r - v, m/s.
+    pub velocity_error: Option<f64>,
+    /// AGV direction error phi_r - phi, rad.
+    pub direction_error: Option<f64>,
+}
+
+/// Accumulates the metrics step by step.
+#[derive(Clone, Debug)]
+pub struct MetricsAccumulator {
+    bands: crate::scenario::MetricsSpec,
+    lon: Stat,
+    lat: Stat,
+    ang: Stat,
+    a_lat: Stat,
+    a_long: Stat,
+    vel: Stat,
+    dir: Stat,
+    steer: Variation,
+    speed: Variation,
+    torque_r: Variation,
+    torque_l: Variation,
+    last_outside: Option<f64>,
+    first_disturbance: f64,
+    disturbance_end: f64,
+    history: Vec<(f64, f64)>,
+    t0: Option<f64>,
+    t_end: f64,
+    dt: f64,
+}
+
+impl MetricsAccumulator {
+    /// An accumulator for a run of about `steps` control steps of `dt` s. `disturbance` is the
+    /// (onset, end) of the first disturbance, if any; AGV runs keep an error history for it.
+    pub fn new(
+        bands: crate::scenario::MetricsSpec,
+        steps: usize,
+        dt: f64,
+        disturbance: Option<(f64, f64)>,
+        agv: bool,
+    ) -> Self {
+        MetricsAccumulator {
+            bands,
+            lon: Stat::default(),
+            lat: Stat::default(),
+            ang: Stat::default(),
+            a_lat: Stat::default(),
+            a_long: Stat::default(),
+            vel: Stat::default(),
+            dir: Stat::default(),
+            steer: Variation::default(),
+            speed: Variation::default(),
+            torque_r: Variation::default(),
+            torque_l: Variation::default(),
+            last_outside: None,
+            first_disturbance: disturbance.map_or(f64::INFINITY, |d| d.0),
+            disturbance_end: disturbance.map_or(f64::INFINITY, |d| d.1),
+            history: if agv {
+                Vec::with_capacity(steps + 1)
+            } else {
+                Vec::new()
+            },
+            t0: None,
+            t_end: 0.0,
+            dt,
+        }
+    }
+
+    /// Adds one control step. Allocation-free (the history is preallocated).
+    #[inline]
+    pub fn add(&mut self, s: &StepSample) {
+        if self.t0.is_none() {
+            self.t0 = Some(s.t);
+        }
+        self.t_end = s.t;
+        let mut outside = false;
+        let band = self.bands.converge_position_m;
+        if let Some(x) = s.xe {
+            self.lon.add(x);
+            outside |= x.abs() > band;
+        }
+        if let Some(y) = s.ye {
+            self.lat.add(y);
+            outside |= y.abs() > band;
+        }
+        if let Some(a) = s.theta_e {
+            self.ang.add(a);
+        }
+        if let Some(a) = s.accel_lat {
+            self.a_lat.add(a);
+        }
+        if let Some(a) = s.accel_long {
+            self.a_long.add(a);
+        }
+        if let Some(u) = s.steering_cmd {
+            self.steer.add(u);
+        }
+        if let Some(u) = s.speed_cmd {
+            self.speed.add(u);
+        }
+        if let Some((r, l)) = s.torque_cmd {
+            self.torque_r.add(r);
+            self.torque_l.add(l);
+        }
+        let mut norm = 0.0f64;
+        if let Some(e) = s.velocity_error {
+            self.vel.add(e);
+            outside |= e.abs() > self.bands.converge_velocity_m_s;
+            norm = norm.max(e.abs() / self.bands.converge_velocity_m_s);
+        }
+        if let Some(e) = s.direction_error {
+            self.dir.add(e);
+            outside |= e.abs() > self.bands.converge_direction_rad;
+            norm = norm.max(e.abs() / self.bands.converge_direction_rad);
+        }
+        if outside && s.t < self.first_disturbance {
+            self.last_outside = Some(s.t);
+        }
+        if self.history.capacity() > self.history.len() {
+            self.history.push((s.t, norm));
+        }
+    }
+
+    /// The metric map: every key of [`TABLE4_KEYS`] and [`EXTRA_KEYS`], `None` where not applicable.
+    pub fn finish(&self) -> BTreeMap<String, Option<f64>> {
+        let mut m = BTreeMap::new();
+        let overall = match (self.a_long.rms(), self.a_lat.rms()) {
+            (Some(x), Some(y)) => Some(1.4 * (x * x + y * y).sqrt()),
+            _ => None,
+        };
+        let duration = self.t0.map(|t0| self.t_end - t0 + self.dt);
+        let per_s = |v: &Variation| {
+            v.used
+                .then(|| v.total / duration.unwrap_or(1.0).max(self.dt))
+        };
+        let values: [(&str, Option<f64>); 23] = [
+            ("max_longitudinal_error_m", self.lon.max()),
+            ("rms_longitudinal_error_m", self.lon.rms()),
+            ("max_lateral_error_m", self.lat.max()),
+            ("rms_lateral_error_m", self.lat.rms()),
+            ("max_angular_error_rad", self.ang.max()),
+            ("rms_angular_error_rad", self.ang.rms()),
+            ("max_lateral_accel_m_s2", self.a_lat.max()),
+            ("rms_lateral_accel_m_s2", self.a_lat.rms()),
+            ("max_longitudinal_accel_m_s2", self.a_long.max()),
+            ("rms_longitudinal_accel_m_s2", self.a_long.rms()),
+            ("overall_rms_accel_m_s2", overall),
+            (
+                "time_to_converge_s",
+                self.t0
+                    .map(|t0| self.last_outside.map_or(0.0, |t| t + self.dt - t0)),
+            ),
+            (
+                "peak_steering_command_rad",
+                self.steer.used.then_some(self.steer.peak),
+            ),
+            (
+                "peak_speed_command_m_s",
+                self.speed.used.then_some(self.speed.peak),
+            ),
+            (
+                "peak_torque_command_nm",
+                self.torque_r
+                    .used
+                    .then(|| self.torque_r.peak.max(self.torque_l.peak)),
+            ),
+            ("chattering_index_steering_rad_s", per_s(&self.steer)),
+            (
+                "chattering_index_torque_nm_s",
+                per_s(&self.torque_r)
+                    .zip(per_s(&self.torque_l))
+                    .map(|(r, l)| 0.5 * (r + l)),
+            ),
+            ("max_velocity_error_m_s", self.vel.max()),
+            ("rms_velocity_error_m_s", self.vel.rms()),
+            ("max_direction_error_rad", self.dir.max()),
+            ("rms_direction_error_rad", self.dir.rms()),
+            ("disturbance_recovery_s", self.recovery()),
+            ("duration_s", duration),
+        ];
+        for (k, v) in values {
+            m.insert(k.to_string(), v.filter(|x| x.is_finite()));
+        }
+        m
+    }
+
+    /// Time from the end of the first disturbance until a 0.5 s window's r.m.s. normalised error is
+    /// within 5 % of the second before the onset (see the module docs); `None` without one.
+    fn recovery(&self) -> Option<f64> {
+        if !self.first_disturbance.is_finite() || self.history.is_empty() {
+            return None;
+        }
+        let h = &self.history;
+        let rms = |a: f64, b: f64| {
+            let (mut s, mut n) = (0.0, 0usize);
+            for &(t, e) in h.iter().filter(|(t, _)| *t >= a && *t < b) {
+                let _ = t;
+                s += e * e;
+                n += 1;
+            }
+            (n > 0).then(|| (s / n as f64).sqrt())
+        };
+        let before = rms(self.first_disturbance - 1.0, self.first_disturbance)?;
+        let end = self.disturbance_end.min(self.t_end);
+        let window = 0.5;
+        let start_idx = h.iter().position(|(t, _)| *t >= end)?;
+        for &(t, _) in &h[start_idx..] {
+            if t + window > self.t_end + self.dt {
+                break;
+            }
+            if let Some(r) = rms(t, t + window) {
+                if r <= 1.05 * before {
+                    return Some(t - end);
+                }
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::MetricsSpec;
+
+    #[test]
+    fn table4_rows_from_known_signals() {
+        // y_e = 0.1 sin(t) over whole periods: max 0.1, r.m.s. 0.1 / sqrt(2).
+        let dt = 1e-3;
+        let n = (2.0 * std::f64::consts::PI * 10.0 / dt) as usize;
+        let mut acc = MetricsAccumulator::new(MetricsSpec::default(), n, dt, None, false);
+        for k in 0..n {
+            let t = k as f64 * dt;
+            acc.add(&StepSample {
+                t,
+                xe: Some(0.0),
+                ye: Some(0.1 * t.sin()),
+                theta_e: Some(0.0),
+                accel_lat: Some(0.3),
+                accel_long: Some(0.4),
+                steering_cmd: Some(if k % 2 == 0 { 0.1 } else { -0.1 }),
+                ..Default::default()
+            });
+        }
+        let m = acc.finish();
+        let get = |k: &str| m[k].unwrap();
+        // Sampling 10 periods at 1 ms: the r.m.s. differs from the continuous one by < 1e-5.
+        assert!((get("rms_lateral_error_m") - 0.1 / 2f64.sqrt()).abs() < 1e-5);
+        assert!((get("max_lateral_error_m") - 0.1).abs() < 1e-6);
+        // aw = 1.4 sqrt(0.3^2 + 0.4^2) = 0.7 exactly (up to rounding).
+        assert!((get("overall_rms_accel_m_s2") - 0.7).abs() < 1e-12);
+        // Alternating +-0.1 each 1 ms: total variation 0.2 per step = 200 rad/s.
+        assert!((get("chattering_index_steering_rad_s") - 200.0).abs() < 0.1);
+        // |y_e| crosses the 0.05 m band every half period until the end: converges never -> near the end.
+        assert!(get("time_to_converge_s") > 60.0);
+        assert_eq!(m["max_velocity_error_m_s"], None);
+        assert_eq!(m["peak_torque_command_nm"], None);
+        for k in TABLE4_KEYS.iter().chain(EXTRA_KEYS.iter()) {
+            assert!(m.contains_key(*k), "{k}");
+        }
+    }
+
+    #[test]
+    fn recovery_after_a_pulse() {
+        // Error 0.01 (below band) except a burst of 1.0 for 0.2 s after the onset at 5 s.
+        let dt = 1e-3;
+        let n = 10_000;
+        let bands = MetricsSpec::default();
+        let mut acc = MetricsAccumulator::new(bands, n, dt, Some((5.0, 5.1)), true);
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let e = if (5.0..5.3).contains(&t) { 1.0 } else { 0.01 };
+            acc.add(&StepSample {
+                t,
+                velocity_error: Some(e),
+                direction_error: Some(0.0),
+                ..Default::default()
+            });
+        }
+        let r = acc.finish()["disturbance_recovery_s"].unwrap();
+        // The first clean 0.5 s window starts at 5.3 s, 0.2 s after the pulse ends (1 ms grid).
+        assert!((r - 0.2).abs() < 2e-3, "{r}");
+    }
+}

@@ -1,0 +1,751 @@
+//! Scenarios as data: everything one run needs, read from TOML (a file or a built-in of the same
+//! format). Unknown keys are errors, so a typo is reported with its field and line.
+//!
+//! ```toml
+//! name = "solea-a"
+//! period_s = 0.001          # control period, s (default 1 kHz)
+//! substeps = 1              # integration sub-steps per period
+//! seed = 1
+//! log_decimation = 10       # keep every 10th sample in the log (metrics use every step)
+//! [path]                    # the planned trajectory: builtin = "solea" or waypoints = [[x, y, theta], ...]
+//! builtin = "solea"
+//! [car]                     # or [agv]: exactly one vehicle table
+//! wheelbase_m = 2.0
+//! [controller]
+//! kind = "tracking-smc"
+//! [initial_pose]            # default: the trajectory's start
+//! x = 1.0
+//! y = 9.0
+//! theta = 0.3927
+//! [noise]
+//! variance = 0.05
+//! ```
+//! See the files under `crates/cybercar-sim/scenarios/` for every table.
+
+use serde::{Deserialize, Serialize};
+
+use crate::actuators::ActuatorConfig;
+use crate::error::{finite, non_negative, positive, SimError};
+use crate::noise::NoiseConfig;
+use crate::plants::agv::{AgvConfig, Wheel};
+use crate::plants::bicycle::DEFAULT_WHEELBASE_M;
+
+/// One simulated run, as read from TOML.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name (printed and logged).
+    pub name: String,
+    /// One line saying what the scenario shows.
+    #[serde(default)]
+    pub description: String,
+    /// Control period T, s (default 0.001: 1 kHz).
+    #[serde(default = "default_period")]
+    pub period_s: f64,
+    /// Integration sub-steps per control period (default 1).
+    #[serde(default = "default_one")]
+    pub substeps: usize,
+    /// Simulated time, s. Default: the trajectory's duration plus 5 s (car, cascade), 15 s (AGV).
+    #[serde(default)]
+    pub duration_s: Option<f64>,
+    /// Seed of the noise generators.
+    #[serde(default)]
+    pub seed: u64,
+    /// Keep every n-th control step in the log (1: all). Metrics always use every step.
+    #[serde(default = "default_one")]
+    pub log_decimation: usize,
+    /// The planned path (car and cascade scenarios).
+    #[serde(default)]
+    pub path: Option<PathSpec>,
+    /// Velocity and direction-angle references (AGV scenarios without a path).
+    #[serde(default)]
+    pub reference: Option<AgvReferenceSpec>,
+    /// The cybercar (kinematic bicycle with actuators).
+    #[serde(default)]
+    pub car: Option<CarSpec>,
+    /// The differential-drive AGV.
+    #[serde(default)]
+    pub agv: Option<AgvConfig>,
+    /// The controller and its gains.
+    pub controller: ControllerSpec,
+    /// Initial pose; default: the trajectory's start (car, cascade) or the origin (AGV).
+    #[serde(default)]
+    pub initial_pose: Option<PoseSpec>,
+    /// Input disturbance and measurement noise.
+    #[serde(default)]
+    pub noise: NoiseConfig,
+    /// Disturbance torques on the AGV's wheels.
+    #[serde(default)]
+    pub disturbances: Vec<DisturbanceSpec>,
+    /// Load changes of the AGV.
+    #[serde(default)]
+    pub loads: Vec<LoadChange>,
+    /// Options of the metrics.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+}
+
+fn default_period() -> f64 {
+    1e-3
+}
+fn default_one() -> usize {
+    1
+}
+
+/// A planar pose in the scenario file: m, m, rad.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Heading, rad.
+    pub theta: f64,
+}
+
+/// The path to plan a trajectory through.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// A built-in waypoint set: `"solea"` (Fig. 2 with the reference file's corrections).
+    #[serde(default)]
+    pub builtin: Option<String>,
+    /// Own waypoints `[x m, y m, theta rad]`.
+    #[serde(default)]
+    pub waypoints: Option<Vec<[f64; 3]>>,
+}
+
+/// The cybercar: wheelbase and actuators (defaults: Eq. 36 and the documented wheelbase).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CarSpec {
+    /// Wheelbase l, m (default 2.0, see [`DEFAULT_WHEELBASE_M`]).
+    pub wheelbase_m: f64,
+    /// Steering damping ratio D.
+    pub steering_damping: f64,
+    /// Steering natural frequency, rad/s.
+    pub steering_natural_frequency_rad_s: f64,
+    /// Steering limit, rad.
+    pub steering_limit_rad: f64,
+    /// Speed-loop time constant, s.
+    pub speed_time_constant_s: f64,
+    /// Speed command limit, m/s.
+    pub speed_limit_m_s: f64,
+}
+
+impl Default for CarSpec {
+    fn default() -> Self {
+        let a = ActuatorConfig::default();
+        CarSpec {
+            wheelbase_m: DEFAULT_WHEELBASE_M,
+            steering_damping: a.steering_damping,
+            steering_natural_frequency_rad_s: a.steering_natural_frequency_rad_s,
+            steering_limit_rad: a.steering_limit_rad,
+            speed_time_constant_s: a.speed_time_constant_s,
+            speed_limit_m_s: a.speed_limit_m_s,
+        }
+    }
+}
+
+impl CarSpec {
+    /// The actuator part.
+    pub fn actuators(&self) -> ActuatorConfig {
+        ActuatorConfig {
+            steering_damping: self.steering_damping,
+            steering_natural_frequency_rad_s: self.steering_natural_frequency_rad_s,
+            steering_limit_rad: self.steering_limit_rad,
+            speed_time_constant_s: self.speed_time_constant_s,
+            speed_limit_m_s: self.speed_limit_m_s,
+        }
+    }
+}
+
+/// Which control law drives the vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// Solea & Nunes trajectory-tracking SMC (Eqs. 19-28), car.
+    TrackingSmc,
+    /// Solea & Nunes path-following SMC (Eq. 34, or Eq. 35 with `look_ahead_m` > 0), car.
+    PathFollowingSmc,
+    /// Polar-coordinate SMC baseline (Table 4 column G), car.
+    PolarSmc,
+    /// Soysal's continuous-mode SMC (Eq. 29), AGV.
+    Cmsmc,
+    /// The discontinuous law of Soysal Eqs. 21-22 (for the chattering comparison), AGV.
+    SwitchingSmc,
+    /// Tracking SMC (outer, v and w) cascaded with the continuous-mode SMC (inner, torques), AGV.
+    Cascade,
+}
+
+/// The switching function that replaces sgn in the laws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SwitchingSpec {
+    /// The discontinuous sgn.
+    Sign,
+    /// sat(s) clipped at +-threshold (the paper's runs: +-0.5).
+    Saturation,
+    /// sat(s / threshold): a boundary layer of width threshold.
+    BoundaryLayer,
+}
+
+/// Controller and gains. Defaults are the papers' values; keys that a kind does not use are ignored.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// The law.
+    pub kind: ControllerKind,
+    /// Coupling gain k0 of y_e and theta_e (paper 0.05).
+    #[serde(default = "d_k0")]
+    pub k0: f64,
+    /// k1 of s1 (paper 0.25).
+    #[serde(default = "d_k1")]
+    pub k1: f64,
+    /// k2 of s2, and k of the path-following surface (paper 0.5).
+    #[serde(default = "d_k2")]
+    pub k2: f64,
+    /// p1 of the reaching law (paper 1).
+    #[serde(default = "d_one")]
+    pub p1: f64,
+    /// p2 of the reaching law (paper 1).
+    #[serde(default = "d_one")]
+    pub p2: f64,
+    /// q1 of the reaching law (paper 1).
+    #[serde(default = "d_one")]
+    pub q1: f64,
+    /// q2 of the reaching law (paper 1).
+    #[serde(default = "d_one")]
+    pub q2: f64,
+    /// Switching function (paper: saturation at +-0.5).
+    #[serde(default = "d_switching")]
+    pub switching: SwitchingSpec,
+    /// Threshold of the switching function (paper 0.5).
+    #[serde(default = "d_half")]
+    pub threshold: f64,
+    /// Look-ahead distance L_h of path following, m (0: Eq. 34; paper's case F: 1.5).
+    #[serde(default)]
+    pub look_ahead_m: f64,
+    /// Polar SMC: gain g1 of the distance surface, 1/s.
+    #[serde(default = "d_one")]
+    pub g1: f64,
+    /// Polar SMC: gain g2 of the heading surface, 1/s.
+    #[serde(default = "d_one")]
+    pub g2: f64,
+    /// AGV laws: reaching gains D (velocity channel, direction channel), 1/s.
+    #[serde(default = "d_agv_d")]
+    pub d: [f64; 2],
+    /// AGV laws: boundary layers rho (velocity m/s, direction rad/s).
+    #[serde(default = "d_agv_rho")]
+    pub rho: [f64; 2],
+    /// AGV laws: slope lambda of the direction surface eps2 = e_phi' + lambda e_phi, 1/s.
+    #[serde(default = "d_lambda")]
+    pub lambda: f64,
+}
+
+fn d_k0() -> f64 {
+    0.05
+}
+fn d_k1() -> f64 {
+    0.25
+}
+fn d_k2() -> f64 {
+    0.5
+}
+fn d_one() -> f64 {
+    1.0
+}
+fn d_half() -> f64 {
+    0.5
+}
+fn d_switching() -> SwitchingSpec {
+    SwitchingSpec::Saturation
+}
+fn d_agv_d() -> [f64; 2] {
+    [20.0, 20.0]
+}
+fn d_agv_rho() -> [f64; 2] {
+    [0.05, 0.1]
+}
+fn d_lambda() -> f64 {
+    5.0
+}
+
+impl ControllerSpec {
+    /// The paper's gains for a kind.
+    pub fn paper(kind: ControllerKind) -> Self {
+        ControllerSpec {
+            kind,
+            k0: d_k0(),
+            k1: d_k1(),
+            k2: d_k2(),
+            p1: 1.0,
+            p2: 1.0,
+            q1: 1.0,
+            q2: 1.0,
+            switching: d_switching(),
+            threshold: d_half(),
+            look_ahead_m: 0.0,
+            g1: 1.0,
+            g2: 1.0,
+            d: d_agv_d(),
+            rho: d_agv_rho(),
+            lambda: d_lambda(),
+        }
+    }
+}
+
+/// A scalar reference signal r(t) for the AGV.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SignalSpec {
+    /// Shape.
+    pub kind: SignalKind,
+    /// Value before `start_s` and mean afterwards.
+    #[serde(default)]
+    pub offset: f64,
+    /// Amplitude (sine) or half the step (square).
+    #[serde(default)]
+    pub amplitude: f64,
+    /// Period, s.
+    #[serde(default = "d_one")]
+    pub period_s: f64,
+    /// When the signal starts moving, s.
+    #[serde(default)]
+    pub start_s: f64,
+}
+
+/// Shape of a [`SignalSpec`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SignalKind {
+    /// offset + amplitude sin(2 pi (t - start) / period).
+    Sine,
+    /// offset + amplitude sgn(sin(2 pi (t - start) / period)).
+    Square,
+    /// offset.
+    Constant,
+}
+
+impl SignalSpec {
+    /// Value and time derivative at `t` s.
+    #[inline]
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        if t < self.start_s {
+            return (self.offset, 0.0);
+        }
+        let w = 2.0 * std::f64::consts::PI / self.period_s;
+        let arg = w * (t - self.start_s);
+        match self.kind {
+            SignalKind::Constant => (self.offset, 0.0),
+            SignalKind::Sine => {
+                let (s, c) = arg.sin_cos();
+                (self.offset + self.amplitude * s, self.amplitude * w * c)
+            }
+            SignalKind::Square => {
+                let s = if arg.sin() >= 0.0 { 1.0 } else { -1.0 };
+                (self.offset + self.amplitude * s, 0.0)
+            }
+        }
+    }
+
+    fn validate(&self, name: &str) -> Result<(), SimError> {
+        finite(&format!("{name}.offset"), self.offset)?;
+        finite(&format!("{name}.amplitude"), self.amplitude)?;
+        positive(&format!("{name}.period_s"), self.period_s)?;
+        finite(&format!("{name}.start_s"), self.start_s)?;
+        Ok(())
+    }
+}
+
+/// Soysal's references: linear velocity (m/s) and direction angle (rad).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgvReferenceSpec {
+    /// v_r(t), m/s.
+    pub velocity: SignalSpec,
+    /// phi_r(t), rad.
+    pub direction: SignalSpec,
+}
+
+/// Shape of a disturbance torque.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DisturbanceKind {
+    /// Constant from `start_s` on.
+    Step,
+    /// Constant for `duration_s` from `start_s`.
+    Pulse,
+}
+
+/// A disturbance torque at the wheel(s), N m, opposing positive wheel rotation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSpec {
+    /// Step or pulse.
+    pub kind: DisturbanceKind,
+    /// Onset, s.
+    pub start_s: f64,
+    /// Length of a pulse, s.
+    #[serde(default)]
+    pub duration_s: f64,
+    /// Torque at the wheel, N m.
+    pub torque_nm: f64,
+    /// Which wheel.
+    pub wheel: Wheel,
+}
+
+impl DisturbanceSpec {
+    /// The disturbance torques (right, left) at `t` s.
+    #[inline]
+    pub fn torque_at(&self, t: f64) -> (f64, f64) {
+        let on = t >= self.start_s
+            && (self.kind == DisturbanceKind::Step || t < self.start_s + self.duration_s);
+        if !on {
+            return (0.0, 0.0);
+        }
+        let tq = self.torque_nm;
+        match self.wheel {
+            Wheel::Right => (tq, 0.0),
+            Wheel::Left => (0.0, tq),
+            Wheel::Both => (tq, tq),
+        }
+    }
+
+    /// When its effect ends, s (infinity for a step).
+    pub fn end_s(&self) -> f64 {
+        match self.kind {
+            DisturbanceKind::Step => f64::INFINITY,
+            DisturbanceKind::Pulse => self.start_s + self.duration_s,
+        }
+    }
+}
+
+/// The AGV's total mass changes to `mass_kg` at `time_s`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadChange {
+    /// When, s.
+    pub time_s: f64,
+    /// New total mass, kg.
+    pub mass_kg: f64,
+}
+
+/// Options of the metrics.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsSpec {
+    /// Position band for "converged", m (|x_e| and |y_e| below it from then on).
+    pub converge_position_m: f64,
+    /// Velocity band for "converged" (AGV), m/s.
+    pub converge_velocity_m_s: f64,
+    /// Direction band for "converged" (AGV), rad.
+    pub converge_direction_rad: f64,
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        MetricsSpec {
+            converge_position_m: 0.05,
+            converge_velocity_m_s: 0.02,
+            converge_direction_rad: 0.02,
+        }
+    }
+}
+
+/// Built-in scenarios: name, TOML text.
+const BUILTINS: &[(&str, &str)] = &[
+    ("solea-a", include_str!("../scenarios/solea-a.toml")),
+    ("solea-b", include_str!("../scenarios/solea-b.toml")),
+    ("solea-c", include_str!("../scenarios/solea-c.toml")),
+    ("solea-d", include_str!("../scenarios/solea-d.toml")),
+    ("solea-e", include_str!("../scenarios/solea-e.toml")),
+    ("solea-f", include_str!("../scenarios/solea-f.toml")),
+    ("solea-g", include_str!("../scenarios/solea-g.toml")),
+    ("soysal-fig5", include_str!("../scenarios/soysal-fig5.toml")),
+    ("soysal-fig6", include_str!("../scenarios/soysal-fig6.toml")),
+    ("soysal-fig7", include_str!("../scenarios/soysal-fig7.toml")),
+    ("soysal-fig8", include_str!("../scenarios/soysal-fig8.toml")),
+    ("agv-cascade", include_str!("../scenarios/agv-cascade.toml")),
+];
+
+/// Names of the built-in scenarios, in `cybercar list` order.
+pub fn builtin_names() -> impl Iterator<Item = &'static str> {
+    BUILTINS.iter().map(|(n, _)| *n)
+}
+
+/// The TOML text of a built-in scenario.
+pub fn builtin_source(name: &str) -> Option<&'static str> {
+    BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
+
+impl Scenario {
+    /// Parses and validates TOML; `origin` (a path or built-in name) goes into error messages.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, SimError> {
+        let s: Scenario = toml::from_str(text).map_err(|e| SimError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// A built-in scenario by name.
+    pub fn builtin(name: &str) -> Result<Self, SimError> {
+        let text =
+            builtin_source(name).ok_or_else(|| SimError::UnknownScenario(name.to_string()))?;
+        Scenario::from_toml(text, name)
+    }
+
+    /// A built-in name, or else a path to a TOML file.
+    pub fn load(name_or_path: &str) -> Result<Self, SimError> {
+        if builtin_source(name_or_path).is_some() {
+            return Scenario::builtin(name_or_path);
+        }
+        let path = std::path::Path::new(name_or_path);
+        if !path.exists() {
+            return Err(SimError::UnknownScenario(name_or_path.to_string()));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+            path: name_or_path.to_string(),
+            reason: e.to_string(),
+        })?;
+        Scenario::from_toml(&text, name_or_path)
+    }
+
+    /// Whether this scenario drives the AGV.
+    pub fn is_agv(&self) -> bool {
+        self.agv.is_some()
+    }
+
+    /// Checks the parts that serde cannot (ranges, combinations); errors name the field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        positive("period_s", self.period_s)?;
+        if self.substeps == 0 {
+            return Err(SimError::invalid("substeps", "must be at least 1"));
+        }
+        if self.log_decimation == 0 {
+            return Err(SimError::invalid("log_decimation", "must be at least 1"));
+        }
+        if let Some(d) = self.duration_s {
+            positive("duration_s", d)?;
+            if d / self.period_s > 1e9 {
+                return Err(SimError::invalid(
+                    "duration_s",
+                    "more than 1e9 control steps",
+                ));
+            }
+        }
+        match (&self.car, &self.agv) {
+            (Some(_), Some(_)) => {
+                return Err(SimError::invalid(
+                    "car / agv",
+                    "give exactly one vehicle table, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(SimError::invalid("car / agv", "a vehicle table is missing"))
+            }
+            _ => {}
+        }
+        use ControllerKind::*;
+        let kind = self.controller.kind;
+        let car_law = matches!(kind, TrackingSmc | PathFollowingSmc | PolarSmc);
+        if self.car.is_some() && !car_law {
+            return Err(SimError::invalid(
+                "controller.kind",
+                format!("{kind:?} drives the AGV; a [car] scenario needs tracking-smc, path-following-smc or polar-smc"),
+            ));
+        }
+        if self.agv.is_some() && car_law {
+            return Err(SimError::invalid(
+                "controller.kind",
+                format!("{kind:?} drives the car; an [agv] scenario needs cmsmc, switching-smc or cascade"),
+            ));
+        }
+        let needs_path = self.car.is_some() || kind == Cascade;
+        if needs_path {
+            let p = self
+                .path
+                .as_ref()
+                .ok_or_else(|| SimError::invalid("path", "this scenario needs a [path] table"))?;
+            match (&p.builtin, &p.waypoints) {
+                (Some(b), None) if b == "solea" => {}
+                (Some(b), None) => {
+                    return Err(SimError::invalid(
+                        "path.builtin",
+                        format!("unknown path `{b}` (known: solea)"),
+                    ))
+                }
+                (None, Some(w)) => {
+                    if w.len() < 2 {
+                        return Err(SimError::invalid(
+                            "path.waypoints",
+                            "needs at least two waypoints",
+                        ));
+                    }
+                    for (i, p) in w.iter().enumerate() {
+                        for v in p {
+                            finite(&format!("path.waypoints[{i}]"), *v)?;
+                        }
+                    }
+                }
+                _ => {
+                    return Err(SimError::invalid(
+                        "path",
+                        "give either `builtin` or `waypoints`",
+                    ))
+                }
+            }
+        } else if self.reference.is_none() {
+            return Err(SimError::invalid(
+                "reference",
+                "this AGV scenario needs a [reference] table",
+            ));
+        }
+        if let Some(r) = &self.reference {
+            r.velocity.validate("reference.velocity")?;
+            r.direction.validate("reference.direction")?;
+        }
+        if let Some(c) = &self.car {
+            c.actuators().validate()?;
+            positive("car.wheelbase_m", c.wheelbase_m)?;
+        }
+        if let Some(p) = &self.initial_pose {
+            finite("initial_pose.x", p.x)?;
+            finite("initial_pose.y", p.y)?;
+            finite("initial_pose.theta", p.theta)?;
+        }
+        let c = &self.controller;
+        for (n, v) in [
+            ("controller.k0", c.k0),
+            ("controller.k1", c.k1),
+            ("controller.k2", c.k2),
+            ("controller.p1", c.p1),
+            ("controller.p2", c.p2),
+            ("controller.q1", c.q1),
+            ("controller.q2", c.q2),
+            ("controller.look_ahead_m", c.look_ahead_m),
+            ("controller.g1", c.g1),
+            ("controller.g2", c.g2),
+            ("controller.lambda", c.lambda),
+        ] {
+            non_negative(n, v)?;
+        }
+        positive("controller.threshold", c.threshold)?;
+        for i in 0..2 {
+            positive(&format!("controller.d[{i}]"), c.d[i])?;
+            positive(&format!("controller.rho[{i}]"), c.rho[i])?;
+        }
+        for (i, d) in self.disturbances.iter().enumerate() {
+            non_negative(&format!("disturbances[{i}].start_s"), d.start_s)?;
+            non_negative(&format!("disturbances[{i}].duration_s"), d.duration_s)?;
+            finite(&format!("disturbances[{i}].torque_nm"), d.torque_nm)?;
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            non_negative(&format!("loads[{i}].time_s"), l.time_s)?;
+            positive(&format!("loads[{i}].mass_kg"), l.mass_kg)?;
+        }
+        if (self.car.is_some()) && (!self.disturbances.is_empty() || !self.loads.is_empty()) {
+            return Err(SimError::invalid(
+                "disturbances / loads",
+                "torque disturbances and load changes apply to the AGV only",
+            ));
+        }
+        positive(
+            "metrics.converge_position_m",
+            self.metrics.converge_position_m,
+        )?;
+        positive(
+            "metrics.converge_velocity_m_s",
+            self.metrics.converge_velocity_m_s,
+        )?;
+        positive(
+            "metrics.converge_direction_rad",
+            self.metrics.converge_direction_rad,
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_parses_and_validates() {
+        for name in builtin_names() {
+            let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.name, name);
+        }
+        assert_eq!(builtin_names().count(), 12);
+    }
+
+    #[test]
+    fn unknown_field_is_reported_with_its_name_and_line() {
+        let text = "name = \"x\"\n[path]\nbuiltin = \"solea\"\n[car]\nwheelbase = 2.0\n[controller]\nkind = \"tracking-smc\"\n";
+        let e = Scenario::from_toml(text, "bad.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("wheelbase") && e.contains("line 5"), "{e}");
+        assert!(e.contains("bad.toml"), "{e}");
+    }
+
+    #[test]
+    fn wrong_type_is_reported_with_its_line() {
+        let text = "name = \"x\"\nperiod_s = \"fast\"\n[controller]\nkind = \"cmsmc\"\n";
+        let e = Scenario::from_toml(text, "t").unwrap_err().to_string();
+        assert!(e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn unknown_controller_kind_names_the_choices() {
+        let text =
+            "name = \"x\"\n[car]\n[path]\nbuiltin = \"solea\"\n[controller]\nkind = \"pid\"\n";
+        let e = Scenario::from_toml(text, "t").unwrap_err().to_string();
+        assert!(e.contains("line 6") && e.contains("tracking-smc"), "{e}");
+    }
+
+    #[test]
+    fn semantic_errors_name_the_field() {
+        let base = builtin_source("solea-a").unwrap();
+        let bad = base.replace("period_s = 0.001", "period_s = -1.0");
+        let e = Scenario::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(e.contains("period_s") && e.contains("> 0"), "{e}");
+        let bad = base.replace("kind = \"tracking-smc\"", "kind = \"cmsmc\"");
+        let e = Scenario::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(e.contains("controller.kind"), "{e}");
+    }
+
+    #[test]
+    fn missing_file_is_unknown_scenario() {
+        let e = Scenario::load("/nonexistent/x.toml").unwrap_err();
+        assert!(matches!(e, SimError::UnknownScenario(_)));
+    }
+
+    #[test]
+    fn signals_and_disturbances_evaluate() {
+        let s = SignalSpec {
+            kind: SignalKind::Square,
+            offset: 0.4,
+            amplitude: 0.1,
+            period_s: 2.0,
+            start_s: 1.0,
+        };
+        assert_eq!(s.eval(0.5), (0.4, 0.0));
+        // offset +- amplitude, up to the rounding of one addition.
+        assert!((s.eval(1.5).0 - 0.5).abs() < 1e-15);
+        assert!((s.eval(2.5).0 - 0.3).abs() < 1e-15);
+        let d = DisturbanceSpec {
+            kind: DisturbanceKind::Pulse,
+            start_s: 7.0,
+            duration_s: 0.1,
+            torque_nm: 1.0,
+            wheel: Wheel::Right,
+        };
+        assert_eq!(d.torque_at(6.9), (0.0, 0.0));
+        assert_eq!(d.torque_at(7.05), (1.0, 0.0));
+        assert_eq!(d.torque_at(7.2), (0.0, 0.0));
+    }
+}
