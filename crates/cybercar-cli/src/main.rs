@@ -6,7 +6,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod list;
 mod plan;
+mod run;
+mod table4;
 
 /// Comfortable trajectory planning and sliding-mode tracking control for cybercars and AGVs.
 #[derive(Parser, Debug)]
@@ -20,6 +23,12 @@ struct Cli {
 enum Command {
     /// Plan a comfortable trajectory through posed waypoints and print Table 3.
     Plan(plan::PlanArgs),
+    /// Run a scenario (a built-in name or a TOML file) and print its metrics.
+    Run(run::RunArgs),
+    /// List the built-in scenarios.
+    List(list::ListArgs),
+    /// Run Table 4's cases A-G and print them beside the paper's values.
+    Table4(table4::Table4Args),
 }
 
 /// An error caused by the user's input: reported in one line, exit code 2.
@@ -38,6 +47,9 @@ fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Plan(args) => plan::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::List(args) => list::run(&args),
+        Command::Table4(args) => table4::run(&args),
     }
 }
 

@@ -70,7 +70,7 @@ impl NoiseConfig {
     }
 }
 
-/// Additive input disturbance of one run: call [`InputNoise::next`] once per control period.
+/// Additive input disturbance of one run: call [`InputNoise::sample`] once per control period.
 #[derive(Clone, Debug)]
 pub struct InputNoise {
     rng: ChaCha8Rng,
@@ -123,7 +123,7 @@ impl InputNoise {
 
     /// The disturbance for this control period: (steering rad, speed m/s). Allocation-free.
     #[inline]
-    pub fn next(&mut self) -> (f64, f64) {
+    pub fn sample(&mut self) -> (f64, f64) {
         if let Some(normal) = self.normal {
             if self.count % self.hold_steps == 0 {
                 let mut draw = || normal.sample(&mut self.rng);
@@ -167,7 +167,7 @@ mod tests {
 
     fn run(seed: u64, n: usize) -> Vec<(f64, f64)> {
         let mut noise = InputNoise::new(&NoiseConfig::paper(), 1e-3, seed).unwrap();
-        (0..n).map(|_| noise.next()).collect()
+        (0..n).map(|_| noise.sample()).collect()
     }
 
     #[test]

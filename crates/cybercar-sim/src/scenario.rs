@@ -329,23 +329,27 @@ pub enum SignalKind {
 }
 
 impl SignalSpec {
-    /// Value and time derivative at `t` s.
+    /// Value and first and second time derivatives at `t` s.
     #[inline]
-    pub fn eval(&self, t: f64) -> (f64, f64) {
+    pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         if t < self.start_s {
-            return (self.offset, 0.0);
+            return (self.offset, 0.0, 0.0);
         }
         let w = 2.0 * std::f64::consts::PI / self.period_s;
         let arg = w * (t - self.start_s);
         match self.kind {
-            SignalKind::Constant => (self.offset, 0.0),
+            SignalKind::Constant => (self.offset, 0.0, 0.0),
             SignalKind::Sine => {
                 let (s, c) = arg.sin_cos();
-                (self.offset + self.amplitude * s, self.amplitude * w * c)
+                (
+                    self.offset + self.amplitude * s,
+                    self.amplitude * w * c,
+                    -self.amplitude * w * w * s,
+                )
             }
             SignalKind::Square => {
                 let s = if arg.sin() >= 0.0 { 1.0 } else { -1.0 };
-                (self.offset + self.amplitude * s, 0.0)
+                (self.offset + self.amplitude * s, 0.0, 0.0)
             }
         }
     }
@@ -733,7 +737,7 @@ mod tests {
             period_s: 2.0,
             start_s: 1.0,
         };
-        assert_eq!(s.eval(0.5), (0.4, 0.0));
+        assert_eq!(s.eval(0.5), (0.4, 0.0, 0.0));
         // offset +- amplitude, up to the rounding of one addition.
         assert!((s.eval(1.5).0 - 0.5).abs() < 1e-15);
         assert!((s.eval(2.5).0 - 0.3).abs() < 1e-15);

@@ -1,0 +1,53 @@
+//! `cybercar run SCENARIO [--json] [--seed N]`: one simulated run, its metrics printed.
+
+use std::io::Write;
+
+use cybercar_sim::{runner, Scenario};
+
+/// Arguments of `cybercar run`.
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// A built-in scenario name (see `cybercar list`) or a path to a scenario TOML file.
+    pub scenario: String,
+    /// Print one JSON object {"scenario": NAME, "metrics": {...}} instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Seed of the noise generators (overrides the scenario's `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+/// Loads the scenario named on the command line and applies `--seed`.
+pub fn load(name: &str, seed: Option<u64>) -> anyhow::Result<Scenario> {
+    let mut sc = Scenario::load(name).map_err(crate::InputError::from_display)?;
+    if let Some(s) = seed {
+        sc.seed = s;
+    }
+    Ok(sc)
+}
+
+/// Formats a metric for the table (`-` where it does not apply).
+pub fn fmt_metric(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.4}"))
+}
+
+/// Runs `cybercar run`.
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let sc = load(&args.scenario, args.seed)?;
+    let log = runner::run(&sc).map_err(crate::InputError::from_display)?;
+    let mut out = String::new();
+    if args.json {
+        let obj = serde_json::json!({ "scenario": sc.name, "metrics": log.metrics });
+        out.push_str(&serde_json::to_string(&obj)?);
+        out.push('\n');
+    } else {
+        out.push_str(&format!("scenario {}: {}\n", sc.name, sc.description));
+        let width = log.metrics.keys().map(|k| k.len()).max().unwrap_or(0);
+        for (k, v) in &log.metrics {
+            out.push_str(&format!("  {k:<width$}  {:>12}\n", fmt_metric(*v)));
+        }
+    }
+    // One write of the whole output: nothing partial on stdout if formatting failed above.
+    std::io::stdout().lock().write_all(out.as_bytes())?;
+    Ok(())
+}

@@ -1,0 +1,495 @@
+//! Runs a scenario: the closed loop of reference, controller, input noise and plant at the control
+//! period, filling a [`RunLog`] and the metrics.
+//!
+//! Every buffer is allocated before the first step ([`Simulation::new`]); [`Simulation::step`]
+//! allocates nothing. Errors are reported when building, never during a step.
+//!
+//! Logged channels (SI units): `/reference` (the virtual car or Soysal's references), `/state` (the
+//! true vehicle state), `/command` (the controller's commands, the noise and what the actuators
+//! received), `/errors` (the metric errors, on the true state), `/controller` (the law's terms).
+//! Metrics are computed on the true state, at every control step, whatever the log decimation.
+
+use cybercar_core::{wrap_angle, Pose, RefSample};
+
+use crate::error::SimError;
+use crate::laws::{AgvLaw, AgvLawInput, CarLaw, CarLawInput, CONTROLLER_FIELDS_AGV};
+use crate::log::{Channel, RunLog, VehicleKind};
+use crate::metrics::{MetricsAccumulator, StepSample};
+use crate::noise::InputNoise;
+use crate::plan::Plan;
+use crate::plants::agv::Agv;
+use crate::plants::bicycle::Bicycle;
+use crate::scenario::{ControllerKind, Scenario};
+
+/// Extra simulated time after the trajectory's end (default duration), s: lets errors settle.
+pub const SETTLE_S: f64 = 5.0;
+/// Default AGV experiment length without a trajectory, s.
+pub const AGV_DEFAULT_S: f64 = 15.0;
+
+/// Runs a scenario to the end and returns its log (with metrics).
+pub fn run(scenario: &Scenario) -> Result<RunLog, SimError> {
+    let plan = Plan::for_scenario(scenario)?;
+    let mut sim = Simulation::new(scenario, plan.as_ref())?;
+    while sim.step() {}
+    Ok(sim.finish())
+}
+
+/// Column buffer of one channel, preallocated.
+#[derive(Clone, Debug)]
+struct ChannelBuf {
+    topic: &'static str,
+    fields: &'static [&'static str],
+    data: Vec<Vec<f64>>,
+}
+
+impl ChannelBuf {
+    fn new(topic: &'static str, fields: &'static [&'static str], cap: usize) -> Self {
+        ChannelBuf {
+            topic,
+            fields,
+            data: fields.iter().map(|_| Vec::with_capacity(cap)).collect(),
+        }
+    }
+    #[inline]
+    fn push(&mut self, values: &[f64]) {
+        for (col, v) in self.data.iter_mut().zip(values) {
+            col.push(*v);
+        }
+    }
+    fn into_channel(self) -> Channel {
+        Channel {
+            topic: self.topic.to_string(),
+            fields: self.fields.iter().map(|f| f.to_string()).collect(),
+            data: self.data,
+        }
+    }
+}
+
+const CAR_REFERENCE: &[&str] = &[
+    "x",
+    "y",
+    "theta",
+    "v",
+    "w",
+    "curvature",
+    "accel_long",
+    "accel_lat",
+    "steering",
+];
+const CAR_STATE: &[&str] = &[
+    "x",
+    "y",
+    "theta",
+    "v",
+    "yaw_rate",
+    "steering",
+    "accel_long",
+    "accel_lat",
+];
+const CAR_COMMAND: &[&str] = &[
+    "steering",
+    "speed",
+    "noise_steering",
+    "noise_speed",
+    "steering_applied",
+    "speed_applied",
+];
+const TRACKING_ERRORS: &[&str] = &["xe", "ye", "theta_e"];
+const PATH_ERRORS: &[&str] = &["ye", "theta_e"];
+const AGV_REFERENCE: &[&str] = &["v", "phi_dot", "phi", "x", "y"];
+const AGV_STATE: &[&str] = &[
+    "x",
+    "y",
+    "phi",
+    "v",
+    "phi_dot",
+    "v_measured",
+    "phi_dot_measured",
+    "phi_measured",
+];
+const AGV_COMMAND: &[&str] = &[
+    "torque_right",
+    "torque_left",
+    "torque_right_applied",
+    "torque_left_applied",
+    "disturbance_right",
+    "disturbance_left",
+    "speed",
+    "turn_rate",
+];
+const AGV_ERRORS: &[&str] = &["velocity", "direction", "xe", "ye", "theta_e"];
+
+/// The vehicle and its law.
+#[derive(Debug)]
+enum Rig<'p> {
+    Car {
+        plant: Bicycle,
+        law: CarLaw<'p>,
+        /// Metric projection onto the path (path following only), independent of the law's.
+        tracker: Option<cybercar_core::path::ClosestPointTracker<'p, f64>>,
+    },
+    Agv {
+        plant: Agv,
+        law: AgvLaw,
+        next_load: usize,
+        last_speed: f64,
+    },
+}
+
+/// A scenario being simulated, step by step.
+#[derive(Debug)]
+pub struct Simulation<'p> {
+    sc: Scenario,
+    plan: Option<&'p Plan>,
+    rig: Rig<'p>,
+    noise: InputNoise,
+    metrics: MetricsAccumulator,
+    time: Vec<f64>,
+    reference: ChannelBuf,
+    state: ChannelBuf,
+    command: ChannelBuf,
+    errors: ChannelBuf,
+    controller: ChannelBuf,
+    k: u64,
+    steps: u64,
+    dt: f64,
+}
+
+impl<'p> Simulation<'p> {
+    /// Builds the plant, law, noise and preallocated log for `scenario` (validated again here);
+    /// `plan` is the planned trajectory of car and cascade scenarios ([`Plan::for_scenario`]).
+    pub fn new(scenario: &Scenario, plan: Option<&'p Plan>) -> Result<Self, SimError> {
+        scenario.validate()?;
+        let sc = scenario.clone();
+        let dt = sc.period_s;
+        let duration = match (sc.duration_s, plan) {
+            (Some(d), _) => d,
+            (None, Some(p)) => p.duration() + SETTLE_S,
+            (None, None) => AGV_DEFAULT_S,
+        };
+        let steps = (duration / dt).round().max(1.0) as u64;
+        let cap = (steps as usize).div_ceil(sc.log_decimation) + 1;
+        let noise = InputNoise::new(&sc.noise, dt, sc.seed)?;
+        let first_dist = sc
+            .disturbances
+            .iter()
+            .min_by(|a, b| a.start_s.total_cmp(&b.start_s))
+            .map(|d| (d.start_s, d.end_s()));
+        let metrics =
+            MetricsAccumulator::new(sc.metrics, steps as usize, dt, first_dist, sc.is_agv());
+        let start_pose = sc
+            .initial_pose
+            .map(|p| Pose::new(p.x, p.y, p.theta))
+            .or_else(|| plan.map(|p| p.sample(0.0).pose))
+            .unwrap_or_default();
+        let path_following = sc.controller.kind == ControllerKind::PathFollowingSmc;
+        let (rig, reference, state, command, errors, controller) = if let Some(car) = &sc.car {
+            let plan = plan
+                .ok_or_else(|| SimError::invalid("path", "a car scenario needs a planned path"))?;
+            let mut plant = Bicycle::new(car.wheelbase_m, car.actuators(), dt, sc.substeps)?;
+            let r0 = plan.sample(0.0);
+            plant.reset(start_pose, r0.v, 0.0);
+            let law = CarLaw::new(&sc, car, plan)?;
+            let fields = law.fields();
+            let tracker = path_following.then(|| {
+                let mut t = plan.tracker();
+                t.relocate(start_pose.x, start_pose.y);
+                t
+            });
+            (
+                Rig::Car {
+                    plant,
+                    law,
+                    tracker,
+                },
+                ChannelBuf::new("/reference", CAR_REFERENCE, cap),
+                ChannelBuf::new("/state", CAR_STATE, cap),
+                ChannelBuf::new("/command", CAR_COMMAND, cap),
+                ChannelBuf::new(
+                    "/errors",
+                    if path_following {
+                        PATH_ERRORS
+                    } else {
+                        TRACKING_ERRORS
+                    },
+                    cap,
+                ),
+                ChannelBuf::new("/controller", fields, cap),
+            )
+        } else {
+            let cfg = sc.agv.ok_or_else(|| SimError::invalid("agv", "missing"))?;
+            let mut plant = Agv::new(cfg, dt, sc.substeps)?;
+            plant.reset(start_pose);
+            let law = AgvLaw::new(&sc, &cfg, plan)?;
+            (
+                Rig::Agv {
+                    plant,
+                    law,
+                    next_load: 0,
+                    last_speed: 0.0,
+                },
+                ChannelBuf::new("/reference", AGV_REFERENCE, cap),
+                ChannelBuf::new("/state", AGV_STATE, cap),
+                ChannelBuf::new("/command", AGV_COMMAND, cap),
+                ChannelBuf::new("/errors", AGV_ERRORS, cap),
+                ChannelBuf::new("/controller", CONTROLLER_FIELDS_AGV, cap),
+            )
+        };
+        let mut loads = sc.loads.clone();
+        loads.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let mut sc = sc;
+        sc.loads = loads;
+        Ok(Simulation {
+            sc,
+            plan,
+            rig,
+            noise,
+            metrics,
+            time: Vec::with_capacity(cap),
+            reference,
+            state,
+            command,
+            errors,
+            controller,
+            k: 0,
+            steps,
+            dt,
+        })
+    }
+
+    /// Number of control steps the run takes.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Simulated time of the next step, s.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    /// One control period: reference, law, noise, plant, metrics, log. Returns false once the run
+    /// is over (and then does nothing). Allocation-free.
+    pub fn step(&mut self) -> bool {
+        if self.k >= self.steps {
+            return false;
+        }
+        let t = self.k as f64 * self.dt;
+        let log_now = self.k % self.sc.log_decimation as u64 == 0;
+        match &mut self.rig {
+            Rig::Car {
+                plant,
+                law,
+                tracker,
+            } => {
+                let plan = match self.plan {
+                    Some(p) => p,
+                    None => return false,
+                };
+                let r = plan.sample(t);
+                let pose = plant.pose();
+                let (v, phi) = (plant.speed(), plant.steering());
+                let (mx, my, mth) = self.noise.measurement();
+                let meas = Pose::new(pose.x + mx, pose.y + my, wrap_angle(pose.theta + mth));
+                let out = law.step(&CarLawInput {
+                    t,
+                    reference: r,
+                    pose: meas,
+                    speed: v,
+                    steering: phi,
+                    dt: self.dt,
+                });
+                let (ns, nv) = self.noise.sample();
+                let (sa, va) = plant
+                    .actuators()
+                    .saturate(out.steering + ns, out.speed + nv);
+                let a_long = plant.actuators().acceleration(va);
+                let a_lat = v * plant.yaw_rate();
+                // Metric errors on the true pose.
+                let (xe, ye, the) = match tracker {
+                    Some(tr) => {
+                        let p = tr.update(pose.x, pose.y);
+                        let off = tr.last().offset;
+                        (None, off, wrap_angle(pose.theta - p.pose.theta))
+                    }
+                    None => {
+                        let (e_x, e_y, e_th) = tracking_error(&r, pose);
+                        (Some(e_x), e_y, e_th)
+                    }
+                };
+                self.metrics.add(&StepSample {
+                    t,
+                    xe,
+                    ye: Some(ye),
+                    theta_e: Some(the),
+                    accel_lat: Some(a_lat),
+                    accel_long: Some(a_long),
+                    steering_cmd: Some(out.steering),
+                    speed_cmd: Some(out.speed),
+                    ..Default::default()
+                });
+                if log_now {
+                    self.time.push(t);
+                    let p = r.pose;
+                    self.reference.push(&[
+                        p.x,
+                        p.y,
+                        p.theta,
+                        r.v,
+                        r.w,
+                        r.curvature,
+                        r.accel_long,
+                        r.accel_lat,
+                        r.steering,
+                    ]);
+                    self.state.push(&[
+                        pose.x,
+                        pose.y,
+                        pose.theta,
+                        v,
+                        plant.yaw_rate(),
+                        phi,
+                        a_long,
+                        a_lat,
+                    ]);
+                    self.command
+                        .push(&[out.steering, out.speed, ns, nv, sa, va]);
+                    match xe {
+                        Some(x) => self.errors.push(&[x, ye, the]),
+                        None => self.errors.push(&[ye, the]),
+                    }
+                    self.controller.push(&out.terms[..]);
+                }
+                plant.step(sa, va);
+            }
+            Rig::Agv {
+                plant,
+                law,
+                next_load,
+                last_speed,
+            } => {
+                while let Some(l) = self.sc.loads.get(*next_load) {
+                    if l.time_s > t {
+                        break;
+                    }
+                    plant.set_mass(l.mass_kg);
+                    *next_load += 1;
+                }
+                let pose = plant.pose();
+                let (v, w) = (plant.speed(), plant.yaw_rate());
+                let m = plant.measurement();
+                let (mx, my, mth) = self.noise.measurement();
+                let meas_pose = Pose::new(pose.x + mx, pose.y + my, pose.theta + mth);
+                let r = self.plan.map(|p| p.sample(t));
+                let out = law.step(&AgvLawInput {
+                    t,
+                    trajectory: r,
+                    pose: meas_pose,
+                    measurement: m,
+                    model: plant.model(),
+                    dt: self.dt,
+                });
+                let mut dist = (0.0, 0.0);
+                for d in &self.sc.disturbances {
+                    let (a, b) = d.torque_at(t);
+                    dist.0 += a;
+                    dist.1 += b;
+                }
+                let a_long = (v - *last_speed) / self.dt;
+                *last_speed = v;
+                let (e_v, e_phi) = (out.ref_v - v, out.ref_phi - pose.theta);
+                let (xe, ye, the) = match &r {
+                    Some(r) => {
+                        let (a, b, c) = tracking_error(r, pose);
+                        (Some(a), Some(b), Some(c))
+                    }
+                    None => (None, None, None),
+                };
+                let cascade = r.is_some();
+                self.metrics.add(&StepSample {
+                    t,
+                    xe,
+                    ye,
+                    theta_e: the,
+                    accel_lat: cascade.then_some(v * w),
+                    accel_long: cascade.then_some(if self.k == 0 { 0.0 } else { a_long }),
+                    torque_cmd: Some(out.torque),
+                    velocity_error: (!cascade).then_some(e_v),
+                    direction_error: (!cascade).then_some(e_phi),
+                    ..Default::default()
+                });
+                plant.step(out.torque.0, out.torque.1, dist);
+                if log_now {
+                    self.time.push(t);
+                    let (rx, ry) = r.map_or((f64::NAN, f64::NAN), |r| (r.pose.x, r.pose.y));
+                    self.reference
+                        .push(&[out.ref_v, out.ref_phi_dot, out.ref_phi, rx, ry]);
+                    self.state
+                        .push(&[pose.x, pose.y, pose.theta, v, w, m.v, m.phi_dot, m.phi]);
+                    let (ta, tb) = plant.applied_torques();
+                    self.command.push(&[
+                        out.torque.0,
+                        out.torque.1,
+                        ta,
+                        tb,
+                        dist.0,
+                        dist.1,
+                        out.ref_v,
+                        out.ref_phi_dot,
+                    ]);
+                    let nan = f64::NAN;
+                    self.errors.push(&[
+                        e_v,
+                        e_phi,
+                        xe.unwrap_or(nan),
+                        ye.unwrap_or(nan),
+                        the.unwrap_or(nan),
+                    ]);
+                    self.controller.push(&out.terms[..]);
+                }
+            }
+        }
+        self.k += 1;
+        true
+    }
+
+    /// The log of the run so far, with its metrics.
+    pub fn finish(self) -> RunLog {
+        let metrics = self.metrics.finish();
+        let (planned_path, waypoints) = match self.plan {
+            Some(p) => (p.polyline().to_vec(), p.waypoints().to_vec()),
+            None => (Vec::new(), Vec::new()),
+        };
+        RunLog {
+            scenario: self.sc.name.clone(),
+            vehicle: if self.sc.is_agv() {
+                VehicleKind::Agv
+            } else {
+                VehicleKind::Car
+            },
+            time: self.time,
+            channels: vec![
+                self.reference.into_channel(),
+                self.state.into_channel(),
+                self.command.into_channel(),
+                self.errors.into_channel(),
+                self.controller.into_channel(),
+            ],
+            planned_path,
+            waypoints,
+            metrics,
+        }
+    }
+}
+
+/// The trajectory-tracking error of Eq. 13: (x_e, y_e) in the virtual car's frame, m, and theta_e
+/// wrapped, rad.
+#[inline]
+pub fn tracking_error(r: &RefSample<f64>, pose: Pose<f64>) -> (f64, f64, f64) {
+    let (s, c) = r.pose.theta.sin_cos();
+    let (dx, dy) = (pose.x - r.pose.x, pose.y - r.pose.y);
+    (
+        c * dx + s * dy,
+        -s * dx + c * dy,
+        wrap_angle(pose.theta - r.pose.theta),
+    )
+}
