@@ -16,6 +16,7 @@ extern crate alloc;
 pub mod angle;
 pub mod comfort;
 pub mod control;
+pub mod example;
 pub mod path;
 pub mod planner;
 pub mod profile;

@@ -1,9 +1,40 @@
-//! The comfort-constrained planner (Solea & Nunes 2006, Table 2).
+//! The comfort-constrained planner (Solea & Nunes 2006, Section 2 and Table 2).
+//!
+//! # The loop
+//! 1. Quintic G2 segments through the waypoints ([`Path::through`]); their lengths s_k and
+//!    largest curvatures.
+//! 2. t_k = sqrt(2 s_k / awx) with awx = 0.24 m/s^2 (Eq. 5).
+//! 3. Waypoint speeds (below).
+//! 4. For each segment k in order: build the five-piece profile from v_k to v_{k+1} over t_k
+//!    ([`SpeedProfile::new`]); (b1) if its minimum speed is negative, lower v_{k+1} by the
+//!    factor `speed_decrease` and rebuild; (d) compute aw_k (Eq. 3); (e) while aw_k >= 0.4 m/s^2
+//!    (or a peak acceleration exceeds `accel_peak_max`) lengthen t_k by 10 % and rebuild. At most
+//!    `max_iterations` lengthenings per segment, then [`PlanError::Uncomfortable`].
+//!
+//! # Waypoint speeds (Table 2 leaves this open; this is the project's design)
+//! Eq. 4, v_{i+1} = v_i +- awx t_k, read as a rule applied forward from rest would keep speeding up
+//! on every segment and drive a fast straight into a tight turn. Here the speed at an interior
+//! waypoint is the smallest of
+//! - the average speeds s_k / t_k of the two segments it joins (with t_k from Eq. 5 the average
+//!   speed is sqrt(awx s_k / 2): short turn segments are slow, long straights fast, and the
+//!   join takes the slower, so a straight brakes down to the turn's speed before the turn);
+//! - sqrt(`lateral_design` / kmax) for the largest |curvature| kmax of either segment, so a
+//!   turn is never entered faster than its sharpest point allows;
+//!
+//! and then Eq. 4 is applied as a bound in a forward pass (v_{i+1} <= v_i + awx t_k, from rest at
+//! the start) and a backward pass (v_i <= v_{i+1} + awx t_k, to rest at the end), so no segment
+//! must change speed by more than awx t_k. Speeds only ever go down after that: step (b1) lowers
+//! v_{k+1}; when v_{k+1} cannot go lower (the last waypoint, or already 0) it lowers v_k instead
+//! and revisits segment k - 1, which its new end speed may have changed. Times only ever grow,
+//! so every t_k the loop did not lengthen is exactly Eq. 5's.
 
 use core::fmt;
 
-/// Why a waypoint set cannot be planned. Every variant names the waypoint or segment (0-based;
-/// segment k joins waypoints k and k + 1).
+#[cfg(feature = "alloc")]
+pub use owned::plan;
+
+/// Why a waypoint set cannot be planned, or a configuration is invalid. Every waypoint variant
+/// names the waypoint or segment (0-based; segment k joins waypoints k and k + 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlanError {
     /// Fewer than two waypoints were given.
@@ -27,6 +58,16 @@ pub enum PlanError {
         /// The segment.
         segment: usize,
     },
+    /// The loop did not make a segment comfortable within the bounded number of iterations.
+    Uncomfortable {
+        /// The segment.
+        segment: usize,
+    },
+    /// A [`PlannerConfig`] field is out of its range (see the field's docs).
+    InvalidConfig {
+        /// The field's name.
+        field: &'static str,
+    },
 }
 
 impl fmt::Display for PlanError {
@@ -48,6 +89,370 @@ impl fmt::Display for PlanError {
                 "segment {segment} (waypoints {segment} -> {}): the headings reverse and the quintic would need a cusp",
                 segment + 1
             ),
+            PlanError::Uncomfortable { segment } => write!(
+                f,
+                "segment {segment} (waypoints {segment} -> {}) could not be made comfortable within the iteration limit",
+                segment + 1
+            ),
+            PlanError::InvalidConfig { field } => {
+                write!(f, "planner configuration: {field} is out of range")
+            }
         }
+    }
+}
+
+/// The planner's settings (numbers from the paper where it gives them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PlannerConfig {
+    /// awx of Eq. 4-5, m/s^2 (> 0; paper: 0.24, the "not uncomfortable" r.m.s. level).
+    pub awx_nominal: f64,
+    /// Largest aw_k a segment may keep, m/s^2 (> 0; paper: 0.4, Eq. 6). The loop stops at
+    /// aw_k < this.
+    pub aw_segment_max: f64,
+    /// Factor by which t_k grows per lengthening (> 1; paper: 1.1).
+    pub time_growth: f64,
+    /// Largest |longitudinal| and |lateral| acceleration allowed, m/s^2 (> 0; 0.6: the paper's
+    /// peaks stay below 0.51).
+    pub accel_peak_max: f64,
+    /// Target for the overall aw of the whole trajectory, m/s^2 (> 0). While the total is at or
+    /// above it, the segment with the largest integral of squared acceleration is lengthened
+    /// (a step beyond Table 2; see the module docs). Default 0.28: the paper's planned total is
+    /// 0.2737, and tracking adds about 0.017 (0.2904 tracked), which must stay under ISO 2631-1's
+    /// 0.315 "not uncomfortable". `f64::INFINITY` turns the step off (Table 2 alone).
+    pub aw_total_target: f64,
+    /// Lateral acceleration used to cap waypoint speeds at turns, sqrt(this / kmax), m/s^2 (> 0).
+    pub lateral_design: f64,
+    /// Factor applied to a waypoint speed in step (b1), in (0, 1).
+    pub speed_decrease: f64,
+    /// Lengthenings allowed per segment before [`PlanError::Uncomfortable`] (>= 1).
+    pub max_iterations: u32,
+    /// Wheelbase l for the steering angle atan(l k), m (> 0; not given in the paper: 2 m gives
+    /// the ~50-55 deg steering peaks of its Fig. 9 on the quarter turns).
+    pub wheelbase: f64,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            awx_nominal: 0.24,
+            aw_segment_max: 0.4,
+            aw_total_target: 0.28,
+            time_growth: 1.1,
+            accel_peak_max: 0.6,
+            lateral_design: 0.4,
+            speed_decrease: 0.9,
+            max_iterations: 100,
+            wheelbase: 2.0,
+        }
+    }
+}
+
+impl PlannerConfig {
+    /// Checks every field's range; the error names the first bad field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let checks: [(&'static str, bool); 9] = [
+            ("awx_nominal", positive(self.awx_nominal)),
+            ("aw_segment_max", positive(self.aw_segment_max)),
+            (
+                "aw_total_target",
+                self.aw_total_target > 0.0 && !self.aw_total_target.is_nan(),
+            ),
+            (
+                "time_growth",
+                self.time_growth.is_finite() && self.time_growth > 1.0,
+            ),
+            ("accel_peak_max", positive(self.accel_peak_max)),
+            ("lateral_design", positive(self.lateral_design)),
+            (
+                "speed_decrease",
+                self.speed_decrease > 0.0 && self.speed_decrease < 1.0,
+            ),
+            ("max_iterations", self.max_iterations >= 1),
+            ("wheelbase", positive(self.wheelbase)),
+        ];
+        for (field, ok) in checks {
+            if !ok {
+                return Err(PlanError::InvalidConfig { field });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(feature = "alloc")]
+mod owned {
+    use super::*;
+    use crate::comfort::{segment_integrals, ComfortIntegrals};
+    use crate::path::Path;
+    use crate::profile::{accel_square_form, SpeedProfile, PIECES};
+    use crate::reference::Pose;
+    use crate::scalar::Real;
+    use crate::trajectory::{SegmentPlan, Trajectory};
+    use alloc::vec;
+    use alloc::vec::Vec;
+
+    /// Below this speed (m/s) step (b1) sets a waypoint speed to 0 rather than shrinking it.
+    const SPEED_FLOOR: f64 = 1e-3;
+
+    /// Bound on the passes of (waypoint speeds, loop, overall check): every pass but the last
+    /// lengthens a segment, and each segment may be lengthened `max_iterations` times.
+    fn max_passes(n: usize, config: &PlannerConfig) -> usize {
+        n.saturating_mul(config.max_iterations as usize)
+            .saturating_add(2)
+    }
+
+    /// Plans a comfortable trajectory through `waypoints` (x, y in m, theta in rad; the vehicle
+    /// starts and ends at rest) by the loop of the module docs.
+    pub fn plan<S: Real>(
+        waypoints: &[Pose<S>],
+        config: &PlannerConfig,
+    ) -> Result<Trajectory<S>, PlanError> {
+        config.validate()?;
+        let path = Path::through(waypoints)?;
+        let f = S::from_f64;
+        let n = path.segments().len();
+        let lengths: Vec<S> = path.segments().iter().map(|p| p.curve.length()).collect();
+        let awx = f(config.awx_nominal);
+        // Eq. 5.
+        let nominal: Vec<S> = lengths.iter().map(|&s| (f(2.0) * s / awx).sqrt()).collect();
+        let mut times = nominal.clone();
+        let speed_caps: Vec<S> = path
+            .segments()
+            .iter()
+            .map(|p| {
+                let k = p.curve.max_abs_curvature();
+                if k > S::zero() {
+                    (f(config.lateral_design) / k).sqrt()
+                } else {
+                    f(f64::MAX.sqrt())
+                }
+            })
+            .collect();
+
+        let mut lengthened = vec![0u32; n];
+        let mut v;
+        let mut plans: Vec<Option<(SpeedProfile<S>, ComfortIntegrals<S>)>>;
+        let total_target = f(config.aw_total_target);
+        let mut passes = 0usize;
+        loop {
+            v = waypoint_speeds(&lengths, &times, &speed_caps, awx);
+            plans = vec![None; n];
+            let before = lengthened.iter().sum::<u32>();
+            run_loop(
+                &path,
+                &lengths,
+                &mut times,
+                &mut v,
+                &mut lengthened,
+                &mut plans,
+                config,
+            )?;
+            passes += 1;
+            if passes >= max_passes(n, config) {
+                break;
+            }
+            if lengthened.iter().sum::<u32>() != before {
+                // The loop changed some times: re-derive the waypoint speeds for them.
+                continue;
+            }
+            // Every segment is comfortable; now the whole trajectory (see the module docs).
+            let total = plans
+                .iter()
+                .flatten()
+                .fold(ComfortIntegrals::default(), |acc, p| acc.then(p.1));
+            if total.comfort().aw < total_target {
+                break;
+            }
+            let mut worst = 0;
+            let mut worst_sq = S::zero();
+            for (k, p) in plans.iter().enumerate() {
+                if let Some((_, i)) = p {
+                    let sq = i.long_sq + i.lat_sq;
+                    if sq > worst_sq && lengthened[k] < config.max_iterations {
+                        worst_sq = sq;
+                        worst = k;
+                    }
+                }
+            }
+            if worst_sq <= S::zero() {
+                break;
+            }
+            lengthened[worst] += 1;
+            times[worst] *= f(config.time_growth);
+        }
+
+        let mut segments = Vec::with_capacity(n);
+        let mut total = ComfortIntegrals::default();
+        let mut t = S::zero();
+        for (k, p) in plans.into_iter().enumerate() {
+            let Some((profile, integrals)) = p else {
+                return Err(PlanError::Uncomfortable { segment: k });
+            };
+            total = total.then(integrals);
+            segments.push(SegmentPlan {
+                t_start: t,
+                length: lengths[k],
+                nominal_time: nominal[k],
+                lengthened: lengthened[k],
+                profile,
+                comfort: integrals.comfort(),
+            });
+            t += profile.duration();
+        }
+        Ok(Trajectory::from_parts(
+            path,
+            segments,
+            v,
+            f(config.wheelbase),
+            total.comfort(),
+        ))
+    }
+
+    /// Step 6 of Table 2 for every segment in order (see the module docs), from the current
+    /// times and waypoint speeds; both are updated in place.
+    fn run_loop<S: Real>(
+        path: &Path<S>,
+        lengths: &[S],
+        times: &mut [S],
+        v: &mut [S],
+        lengthened: &mut [u32],
+        plans: &mut [Option<(SpeedProfile<S>, ComfortIntegrals<S>)>],
+        config: &PlannerConfig,
+    ) -> Result<(), PlanError> {
+        let f = S::from_f64;
+        let n = lengths.len();
+        let aw_max = f(config.aw_segment_max);
+        let peak_max = f(config.accel_peak_max);
+        let growth = f(config.time_growth);
+        let dec = f(config.speed_decrease);
+        let floor = f(SPEED_FLOOR);
+        let lower = |x: S| if x * dec < floor { S::zero() } else { x * dec };
+        // Each step either finishes a segment, lengthens one (bounded per segment) or lowers a
+        // speed (bounded by the floor after ~ln(v / floor) / ln(1 / dec) steps per waypoint).
+        let budget = (n as u64 + 1) * (config.max_iterations as u64 + 200) * 4;
+        let mut steps = 0u64;
+        let mut k = 0;
+        while k < n {
+            steps += 1;
+            if steps > budget {
+                return Err(PlanError::Uncomfortable { segment: k });
+            }
+            let profile = SpeedProfile::new(v[k], v[k + 1], times[k], lengths[k]);
+            if profile.min_speed() < S::zero() {
+                // (b1).
+                if k + 1 < n && v[k + 1] > S::zero() {
+                    v[k + 1] = lower(v[k + 1]);
+                    continue;
+                }
+                if k > 0 && v[k] > S::zero() {
+                    v[k] = lower(v[k]);
+                    k -= 1;
+                    continue;
+                }
+                return Err(PlanError::Uncomfortable { segment: k });
+            }
+            let integrals = segment_integrals(&path.segments()[k].curve, &profile);
+            let c = integrals.comfort();
+            if c.aw >= aw_max || c.peak_long > peak_max || c.peak_lat > peak_max {
+                // (e).
+                if lengthened[k] >= config.max_iterations {
+                    return Err(PlanError::Uncomfortable { segment: k });
+                }
+                lengthened[k] += 1;
+                times[k] *= growth;
+                continue;
+            }
+            plans[k] = Some((profile, integrals));
+            k += 1;
+        }
+        Ok(())
+    }
+
+    /// Waypoint speeds for the given segment lengths and times (see the module docs): the
+    /// least total integral of (dv/dt)^2 over the trajectory, at rest at both ends, then capped
+    /// by the curvature limits and by Eq. 4 forward and backward.
+    fn waypoint_speeds<S: Real>(lengths: &[S], times: &[S], caps: &[S], awx: S) -> Vec<S> {
+        let n = lengths.len();
+        let mut v = vec![0.0f64; n + 1];
+        if n >= 2 {
+            // Segment k contributes (h/6) (B w + c)^T P (B w + c), w = (v_k, v_{k+1}),
+            // B = [[-1/h, 1/h], [-5/h, 0]], c = (0, s/h^2). Its gradient and Hessian in w go
+            // into a tridiagonal system over the interior speeds v_1 .. v_{n-1}.
+            let p = accel_square_form();
+            let m = n - 1;
+            let mut diag = vec![0.0f64; m];
+            let mut off = vec![0.0f64; m];
+            let mut rhs = vec![0.0f64; m];
+            for k in 0..n {
+                let h = times[k].to_f64() / PIECES as f64;
+                let s = lengths[k].to_f64();
+                let b = [[-1.0 / h, 1.0 / h], [-5.0 / h, 0.0]];
+                let c = [0.0, s / (h * h)];
+                // H = (h/3) B^T P B, g = (h/3) B^T P c.
+                let mut hm = [[0.0; 2]; 2];
+                let mut g = [0.0; 2];
+                for i in 0..2 {
+                    for r in 0..2 {
+                        for q in 0..2 {
+                            for j in 0..2 {
+                                hm[i][j] += b[r][i] * p[r][q] * b[q][j] * h / 3.0;
+                            }
+                            g[i] += b[r][i] * p[r][q] * c[q] * h / 3.0;
+                        }
+                    }
+                }
+                // Unknown index of v_k is k - 1 (v_0 and v_n are fixed at 0).
+                if k >= 1 {
+                    diag[k - 1] += hm[0][0];
+                    rhs[k - 1] -= g[0];
+                }
+                if k < m {
+                    diag[k] += hm[1][1];
+                    rhs[k] -= g[1];
+                }
+                if k >= 1 && k < m {
+                    off[k - 1] += hm[0][1];
+                }
+            }
+            let x = solve_tridiagonal(&diag, &off, &rhs);
+            for i in 0..m {
+                v[i + 1] = if x[i].is_finite() { x[i].max(0.0) } else { 0.0 };
+            }
+        }
+        let mut v: Vec<S> = v.into_iter().map(S::from_f64).collect();
+        for i in 1..n {
+            v[i] = v[i].min(caps[i - 1]).min(caps[i]);
+        }
+        for k in 0..n {
+            v[k + 1] = v[k + 1].min(v[k] + awx * times[k]);
+        }
+        for k in (0..n).rev() {
+            v[k] = v[k].min(v[k + 1] + awx * times[k]);
+        }
+        v[0] = S::zero();
+        v[n] = S::zero();
+        v
+    }
+
+    /// Solves a symmetric tridiagonal system (diagonal `d`, off-diagonal `e` with e[i] joining
+    /// i and i + 1, right-hand side `r`) by the Thomas algorithm.
+    fn solve_tridiagonal(d: &[f64], e: &[f64], r: &[f64]) -> Vec<f64> {
+        let m = d.len();
+        let mut c = vec![0.0; m];
+        let mut y = vec![0.0; m];
+        let mut denom = d[0];
+        c[0] = if m > 1 { e[0] / denom } else { 0.0 };
+        y[0] = r[0] / denom;
+        for i in 1..m {
+            denom = d[i] - e[i - 1] * c[i - 1];
+            c[i] = if i + 1 < m { e[i] / denom } else { 0.0 };
+            y[i] = (r[i] - e[i - 1] * y[i - 1]) / denom;
+        }
+        for i in (0..m.saturating_sub(1)).rev() {
+            y[i] -= c[i] * y[i + 1];
+        }
+        y
     }
 }

@@ -1,1 +1,320 @@
-//! (in progress: see the planner issue)
+//! The velocity profile of one path segment: five C1-joined pieces (Solea & Nunes 2006, Eq. 10).
+//!
+//! Piece j (j = 0..4) runs for tau in [0, h], h = T / 5, with
+//! v_j(tau) = a1j + 2 a2j tau + 3 a3j tau^2 and s_j(tau) = a0j + a1j tau + a2j tau^2 + a3j tau^3.
+//!
+//! # Design (the paper's coefficient reference [3] is not reproduced)
+//! The five pieces have equal duration h. The acceleration dv/dt is then continuous and piecewise
+//! linear with knot values 0 = a_0, a_1, ..., a_4, a_5 = 0 (zero at both ends, so segments join
+//! C1 whatever their end speeds, and the vehicle leaves and reaches rest smoothly). The end speeds
+//! v0, v1, the duration T and the length s fix two linear constraints on (a_1..a_4):
+//!
+//! - speed: h (a_1 + a_2 + a_3 + a_4) = v1 - v0,
+//! - distance: v0 T + h^2 (4 a_1 + 3 a_2 + 2 a_3 + a_4) = s.
+//!
+//! Of all such profiles the one chosen minimises the integral of (dv/dt)^2, i.e. the r.m.s.
+//! longitudinal acceleration awx of the segment: a = K b with
+//! b = ((v1 - v0) / h, (s - v0 T) / h^2) and the constant 4 x 2 matrix K below (the Lagrange
+//! solution of the quadratic program; integral of a^2 = (h / 6) a^T M a with M tridiagonal
+//! (4 on the diagonal, 1 beside it)). The profile is C1 inside the segment by construction; v >= 0
+//! is checked ([`SpeedProfile::min_speed`]) and the planner lowers an end speed when it fails
+//! (Table 2, step b1).
+
+use crate::scalar::Real;
+
+/// Number of pieces per segment (Eq. 10).
+pub const PIECES: usize = 5;
+
+/// K of the module docs: a_i = K[i][0] b_0 + K[i][1] b_1 (exact fractions).
+const K: [[f64; 2]; 4] = [
+    [-18.0 / 35.0, 8.0 / 25.0],
+    [4.0 / 35.0, 1.0 / 25.0],
+    [11.0 / 35.0, -1.0 / 25.0],
+    [38.0 / 35.0, -8.0 / 25.0],
+];
+
+/// The integral of (dv/dt)^2 of [`SpeedProfile::new`] as a quadratic form in
+/// b = ((v1 - v0) / h, (s - v0 T) / h^2): (h / 6) b^T P b with P = K^T M K (M of the module
+/// docs). The planner's waypoint-speed solve uses it.
+pub fn accel_square_form() -> [[f64; 2]; 2] {
+    let m = |i: usize, j: usize| -> f64 {
+        if i == j {
+            4.0
+        } else if i.abs_diff(j) == 1 {
+            1.0
+        } else {
+            0.0
+        }
+    };
+    let mut p = [[0.0; 2]; 2];
+    for (r, row) in p.iter_mut().enumerate() {
+        for (c, out) in row.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (i, ki) in K.iter().enumerate() {
+                for (j, kj) in K.iter().enumerate() {
+                    acc += ki[r] * m(i, j) * kj[c];
+                }
+            }
+            *out = acc;
+        }
+    }
+    p
+}
+
+/// One piece of Eq. 10 in its own time tau in [0, h]: s = a0 + a1 tau + a2 tau^2 + a3 tau^3
+/// (m, segment-local arc length), v = ds/dtau.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Piece<S> {
+    /// Arc length at the piece start, m.
+    pub a0: S,
+    /// Speed at the piece start, m/s.
+    pub a1: S,
+    /// Half the acceleration at the piece start, m/s^2.
+    pub a2: S,
+    /// A sixth of the jerk, m/s^3.
+    pub a3: S,
+}
+
+/// Arc length, speed, acceleration and jerk at one instant of a profile.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion<S> {
+    /// Segment-local arc length, m.
+    pub s: S,
+    /// Speed, m/s.
+    pub v: S,
+    /// dv/dt, m/s^2.
+    pub a: S,
+    /// d2v/dt2, m/s^3.
+    pub jerk: S,
+}
+
+impl<S: Real> Piece<S> {
+    /// Motion at piece-local time `tau`, s.
+    #[inline]
+    pub fn at(&self, tau: S) -> Motion<S> {
+        let two = S::from_f64(2.0);
+        let three = S::from_f64(3.0);
+        let six = S::from_f64(6.0);
+        Motion {
+            s: ((self.a3 * tau + self.a2) * tau + self.a1) * tau + self.a0,
+            v: (three * self.a3 * tau + two * self.a2) * tau + self.a1,
+            a: six * self.a3 * tau + two * self.a2,
+            jerk: six * self.a3,
+        }
+    }
+}
+
+/// The five-piece velocity profile of one segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SpeedProfile<S> {
+    /// The pieces of Eq. 10, in order.
+    pub pieces: [Piece<S>; PIECES],
+    /// Duration of each piece, s (a fifth of the segment time).
+    pub piece_duration: S,
+    /// Acceleration at the six knots (0 at both ends), m/s^2.
+    pub knot_accel: [S; PIECES + 1],
+    /// Speed at the six knots, m/s.
+    pub knot_speed: [S; PIECES + 1],
+}
+
+impl<S: Real> SpeedProfile<S> {
+    /// The least-r.m.s.-acceleration profile from speed `v0` to `v1` (m/s) covering `length` m
+    /// in `duration` s (> 0), with zero acceleration at both ends (see the module docs).
+    pub fn new(v0: S, v1: S, duration: S, length: S) -> Self {
+        let h = duration / S::from_f64(PIECES as f64);
+        let b0 = (v1 - v0) / h;
+        let b1 = (length - v0 * duration) / (h * h);
+        let mut acc = [S::zero(); PIECES + 1];
+        for i in 0..4 {
+            acc[i + 1] = S::from_f64(K[i][0]) * b0 + S::from_f64(K[i][1]) * b1;
+        }
+        let half = S::from_f64(0.5);
+        let sixth = S::one() / S::from_f64(6.0);
+        let mut speed = [S::zero(); PIECES + 1];
+        speed[0] = v0;
+        let mut pieces = [Piece::default(); PIECES];
+        let mut s = S::zero();
+        for j in 0..PIECES {
+            pieces[j] = Piece {
+                a0: s,
+                a1: speed[j],
+                a2: half * acc[j],
+                a3: (acc[j + 1] - acc[j]) * sixth / h,
+            };
+            speed[j + 1] = speed[j] + h * half * (acc[j] + acc[j + 1]);
+            s += h * speed[j] + h * h * sixth * (S::from_f64(2.0) * acc[j] + acc[j + 1]);
+        }
+        // The last knot is v1 by construction (up to rounding): make the join exact.
+        speed[PIECES] = v1;
+        SpeedProfile {
+            pieces,
+            piece_duration: h,
+            knot_accel: acc,
+            knot_speed: speed,
+        }
+    }
+
+    /// Duration of the segment, s.
+    #[inline]
+    pub fn duration(&self) -> S {
+        self.piece_duration * S::from_f64(PIECES as f64)
+    }
+
+    /// The piece index and piece-local time for segment-local time `t` (clamped to the segment).
+    #[inline]
+    pub fn piece_at(&self, t: S) -> (usize, S) {
+        let h = self.piece_duration;
+        let t = t.clamp(S::zero(), self.duration());
+        let q = (t / h).to_f64();
+        let j = if q >= (PIECES - 1) as f64 {
+            PIECES - 1
+        } else if q > 0.0 {
+            q as usize
+        } else {
+            0
+        };
+        (j, t - S::from_f64(j as f64) * h)
+    }
+
+    /// Motion at segment-local time `t`, s (clamped to [0, duration]).
+    #[inline]
+    pub fn at(&self, t: S) -> Motion<S> {
+        let (j, tau) = self.piece_at(t);
+        self.pieces[j].at(tau)
+    }
+
+    /// Smallest speed over the segment, m/s (exact: each piece's speed is a quadratic whose
+    /// minimum is at a piece end or where the acceleration changes sign).
+    pub fn min_speed(&self) -> S {
+        let h = self.piece_duration;
+        let mut m = self.knot_speed[0];
+        for j in 0..PIECES {
+            m = m.min(self.knot_speed[j + 1]);
+            let (a0, a1) = (self.knot_accel[j], self.knot_accel[j + 1]);
+            if a0 < S::zero() && a1 > S::zero() {
+                let tau = -a0 * h / (a1 - a0);
+                m = m.min(self.pieces[j].at(tau).v);
+            }
+        }
+        m
+    }
+
+    /// Largest |dv/dt| over the segment, m/s^2 (at a knot: the acceleration is piecewise linear).
+    pub fn peak_accel(&self) -> S {
+        let mut m = S::zero();
+        for a in self.knot_accel {
+            m = m.max(a.abs());
+        }
+        m
+    }
+
+    /// Integral of (dv/dt)^2 over the segment, m^2/s^3 (exact for the piecewise-linear
+    /// acceleration).
+    pub fn accel_square_integral(&self) -> S {
+        let third = S::one() / S::from_f64(3.0);
+        let mut sum = S::zero();
+        for j in 0..PIECES {
+            let (a, b) = (self.knot_accel[j], self.knot_accel[j + 1]);
+            sum += a * a + a * b + b * b;
+        }
+        sum * self.piece_duration * third
+    }
+
+    /// The same profile in another scalar.
+    pub fn cast<T: Real>(&self) -> SpeedProfile<T> {
+        let c = |v: S| T::from_f64(v.to_f64());
+        let mut pieces = [Piece::default(); PIECES];
+        for (o, p) in pieces.iter_mut().zip(&self.pieces) {
+            *o = Piece {
+                a0: c(p.a0),
+                a1: c(p.a1),
+                a2: c(p.a2),
+                a3: c(p.a3),
+            };
+        }
+        SpeedProfile {
+            pieces,
+            piece_duration: c(self.piece_duration),
+            knot_accel: self.knot_accel.map(c),
+            knot_speed: self.knot_speed.map(c),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn meets_end_speeds_length_and_joins_c1() {
+        let p = SpeedProfile::new(0.3, 1.1, 9.0, 8.0);
+        let h = p.piece_duration;
+        // Rounding of a handful of operations on numbers of order 10: 1e-12 is generous.
+        let end = p.pieces[4].at(h);
+        assert!((end.s - 8.0).abs() < 1e-12, "length {}", end.s);
+        assert!((end.v - 1.1).abs() < 1e-12);
+        assert!(end.a.abs() < 1e-12 && p.at(0.0).a.abs() < 1e-15);
+        assert!((p.at(0.0).v - 0.3).abs() < 1e-15);
+        for j in 0..4 {
+            let a = p.pieces[j].at(h);
+            let b = p.pieces[j + 1].at(0.0);
+            assert!((a.s - b.s).abs() < 1e-12 && (a.v - b.v).abs() < 1e-12);
+            assert!((a.a - b.a).abs() < 1e-12, "accel jump at knot {}", j + 1);
+        }
+    }
+
+    #[test]
+    fn quadratic_form_gives_the_square_integral() {
+        let (v0, v1, tt, s) = (0.4, 1.3, 7.0, 6.5);
+        let p = SpeedProfile::new(v0, v1, tt, s);
+        let h = tt / 5.0;
+        let b = [(v1 - v0) / h, (s - v0 * tt) / (h * h)];
+        let q = accel_square_form();
+        let mut form = 0.0;
+        for i in 0..2 {
+            for j in 0..2 {
+                form += b[i] * q[i][j] * b[j];
+            }
+        }
+        // Two routes through ~20 operations on numbers of order 1.
+        assert!((form * h / 6.0 - p.accel_square_integral()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn constant_speed_is_reproduced_and_has_no_acceleration() {
+        let p = SpeedProfile::new(1.5, 1.5, 4.0, 6.0);
+        assert!(p.peak_accel() < 1e-12);
+        assert!((p.min_speed() - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn is_the_least_square_acceleration_profile() {
+        // Perturbing the optimum along the null space of the two constraints can only raise the
+        // integral of a^2: n = (1, -2, 1, 0) satisfies sum n = 0 and 4 - 6 + 2 = 0.
+        let p = SpeedProfile::new(0.0, 0.8, 11.9, 17.0);
+        let base = p.accel_square_integral();
+        for eps in [-0.05, -0.01, 0.01, 0.05] {
+            let mut q = p;
+            let n = [0.0, 1.0, -2.0, 1.0, 0.0, 0.0];
+            for (a, d) in q.knot_accel.iter_mut().zip(n) {
+                *a += eps * d;
+            }
+            assert!(q.accel_square_integral() > base, "eps {eps}");
+        }
+    }
+
+    #[test]
+    fn min_speed_finds_a_dip_inside_a_piece() {
+        // Fast ends, little distance: the speed must dip well below both ends.
+        let p = SpeedProfile::new(1.0, 1.0, 10.0, 2.0);
+        let mut dense = f64::INFINITY;
+        for i in 0..=10_000 {
+            dense = dense.min(p.at(i as f64 * 1e-3).v);
+        }
+        assert!(dense < 0.0);
+        // The exact minimum is at or below every sample, and the samples are 1 ms apart.
+        assert!(p.min_speed() <= dense && p.min_speed() > dense - 1e-5);
+    }
+}
