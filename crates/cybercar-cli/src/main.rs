@@ -10,6 +10,7 @@ mod list;
 mod plan;
 mod run;
 mod table4;
+mod waypoints;
 
 /// Comfortable trajectory planning and sliding-mode tracking control for cybercars and AGVs.
 #[derive(Parser, Debug)]

@@ -1,10 +1,143 @@
-//! `cybercar plan` (in progress: see the planner issue).
+//! `cybercar plan`: plan a comfortable trajectory and print Table 3 (or JSON).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use cybercar_core::example::SOLEA_NUNES_2006;
+use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::trajectory::{SegmentSummary, Trajectory};
+use cybercar_core::Pose;
+use serde::Serialize;
+
+use crate::waypoints;
+use crate::InputError;
+
+/// A built-in waypoint set.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Example {
+    /// Fig. 2 of Solea & Nunes 2006 with its two label corrections (16 waypoints).
+    Solea,
+}
 
 /// Arguments of `cybercar plan`.
 #[derive(clap::Args, Debug)]
-pub struct PlanArgs {}
+pub struct PlanArgs {
+    /// Waypoint file: JSON (or TOML if it ends in .toml) with a top-level `waypoints` array of
+    /// objects with x [m], y [m], theta [rad]; other keys are ignored.
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "example",
+        conflicts_with = "example"
+    )]
+    pub waypoints: Option<PathBuf>,
+    /// Plan a built-in example instead of a file.
+    #[arg(long, value_enum)]
+    pub example: Option<Example>,
+    /// Print one JSON object {"segments": [...], "total": {...}} instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Wheelbase l for the steering angle atan(l * curvature), m.
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub wheelbase: Option<f64>,
+}
+
+impl PlanArgs {
+    /// The waypoints the arguments name (a file's, or a built-in example's).
+    pub fn load_waypoints(&self) -> anyhow::Result<(String, Vec<Pose<f64>>)> {
+        match (&self.waypoints, self.example) {
+            (Some(path), _) => {
+                let w = waypoints::read(path).map_err(InputError::from_display)?;
+                Ok((path.display().to_string(), w))
+            }
+            (None, Some(Example::Solea)) => {
+                Ok(("example solea".to_string(), SOLEA_NUNES_2006.to_vec()))
+            }
+            (None, None) => Err(InputError::from_display(
+                "give --waypoints FILE or --example solea",
+            )),
+        }
+    }
+
+    /// The planner configuration the arguments ask for.
+    pub fn config(&self) -> PlannerConfig {
+        let mut c = PlannerConfig::default();
+        if let Some(l) = self.wheelbase {
+            c.wheelbase = l;
+        }
+        c
+    }
+
+    /// Loads the waypoints and plans; bad input becomes an [`InputError`] naming its source.
+    pub fn trajectory(&self) -> anyhow::Result<Trajectory<f64>> {
+        let (source, points) = self.load_waypoints()?;
+        plan(&points, &self.config())
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))
+    }
+}
+
+/// The JSON document of `cybercar plan --json` (SI units).
+#[derive(Serialize)]
+struct PlanJson {
+    segments: Vec<SegmentSummary<f64>>,
+    total: SegmentSummary<f64>,
+}
 
 /// Runs `cybercar plan`.
-pub fn run(_args: &PlanArgs) -> anyhow::Result<()> {
-    Err(crate::InputError::from_display("plan: not built yet"))
+pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
+    let traj = args.trajectory()?;
+    // Render completely first, then write once: no half-written output.
+    let text = if args.json {
+        let doc = PlanJson {
+            segments: traj.segment_summaries().collect(),
+            total: traj.total_summary(),
+        };
+        let mut s = serde_json::to_string(&doc).context("encoding the plan as JSON")?;
+        s.push('\n');
+        s
+    } else {
+        table(&traj)
+    };
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .context("writing to stdout")?;
+    Ok(())
+}
+
+/// Table 3's layout: one line per segment, then the total r.m.s. line and s_fin, t_fin.
+pub fn table(traj: &Trajectory<f64>) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:>3}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}",
+        "no", "s_k", "t_k", "awx_k", "awy_k", "aw_k"
+    );
+    let _ = writeln!(
+        s,
+        "{:>3}  {:>9}  {:>9}  {:>9}  {:>9}  {:>9}",
+        "", "[m]", "[s]", "[m/s2]", "[m/s2]", "[m/s2]"
+    );
+    for (k, row) in traj.segment_summaries().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:>3}  {:>9.2}  {:>9.2}  {:>9.4}  {:>9.4}  {:>9.4}",
+            k + 1,
+            row.s,
+            row.t,
+            row.awx,
+            row.awy,
+            row.aw
+        );
+    }
+    let total = traj.total_summary();
+    let _ = writeln!(
+        s,
+        "{:<25}  {:>9.4}  {:>9.4}  {:>9.4}",
+        "Total r.m.s. acceler.", total.awx, total.awy, total.aw
+    );
+    let _ = writeln!(s, "s_fin = {:.4} m.  t_fin = {:.4} s.", total.s, total.t);
+    s
 }

@@ -1,0 +1,74 @@
+//! Reading waypoint files: JSON or TOML with a top-level `waypoints` array of {x, y, theta}.
+
+use std::path::Path;
+
+use cybercar_core::Pose;
+use serde::Deserialize;
+
+/// One waypoint as written in a file (other keys, e.g. `name`, are ignored).
+#[derive(Debug, Deserialize)]
+struct WaypointRecord {
+    x: f64,
+    y: f64,
+    theta: f64,
+}
+
+/// The file's shape (other top-level keys are ignored).
+#[derive(Debug, Deserialize)]
+struct WaypointFile {
+    waypoints: Vec<WaypointRecord>,
+}
+
+/// What went wrong reading a waypoint file (one line each).
+#[derive(Debug, thiserror::Error)]
+pub enum WaypointFileError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not valid JSON / TOML of the expected shape.
+    #[error("{path}: not a waypoint file ({format}): {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// "JSON" or "TOML".
+        format: &'static str,
+        /// The parser's message, on one line.
+        message: String,
+    },
+}
+
+/// Reads the waypoints of `path`: TOML if the name ends in `.toml`, JSON otherwise.
+pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| WaypointFileError::Read {
+        path: shown.clone(),
+        source,
+    })?;
+    let is_toml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let one_line = |s: String| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let file: WaypointFile = if is_toml {
+        toml::from_str(&text).map_err(|e| WaypointFileError::Parse {
+            path: shown.clone(),
+            format: "TOML",
+            message: one_line(e.message().to_string()),
+        })?
+    } else {
+        serde_json::from_str(&text).map_err(|e| WaypointFileError::Parse {
+            path: shown.clone(),
+            format: "JSON",
+            message: one_line(e.to_string()),
+        })?
+    };
+    Ok(file
+        .waypoints
+        .into_iter()
+        .map(|w| Pose::new(w.x, w.y, w.theta))
+        .collect())
+}

@@ -1,0 +1,172 @@
+//! `cybercar plan` end to end: the real binary, its stdout, stderr and exit codes.
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn cybercar(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cybercar"))
+        .args(args)
+        .output()
+        .expect("the cybercar binary runs")
+}
+
+/// The paper's reference file (a copy of ../shared/reference/solea-nunes-2006.json).
+fn reference_file() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/solea-nunes-2006.json")
+}
+
+/// A scratch file for one test, in a directory of this test run's own.
+fn scratch(name: &str, contents: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cybercar-cli-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+fn json_of(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout.clone()).unwrap();
+    // Exactly one JSON object on stdout.
+    assert_eq!(text.trim().lines().count(), 1);
+    serde_json::from_str(text.trim()).expect("stdout is one JSON document")
+}
+
+#[test]
+fn json_from_the_reference_file_matches_the_built_in_example() {
+    let file = reference_file();
+    let from_file = json_of(&cybercar(&[
+        "plan",
+        "--waypoints",
+        file.to_str().unwrap(),
+        "--json",
+    ]));
+    let built_in = json_of(&cybercar(&["plan", "--example", "solea", "--json"]));
+    assert_eq!(from_file, built_in);
+    let segments = from_file["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), 15);
+    for seg in segments {
+        for key in ["s", "t", "awx", "awy", "aw"] {
+            assert!(seg[key].as_f64().is_some(), "segment key {key}");
+        }
+        assert!(seg["aw"].as_f64().unwrap() < 0.4);
+    }
+    let total = &from_file["total"];
+    // s_fin within 0.1 % of the paper's 148.79 m; overall aw under ISO's 0.315.
+    assert!((total["s"].as_f64().unwrap() - 148.79).abs() < 0.1488);
+    assert!(total["aw"].as_f64().unwrap() < 0.315);
+    let t_sum: f64 = segments.iter().map(|s| s["t"].as_f64().unwrap()).sum();
+    // t_fin is the sum of the t_k (rounding of 15 additions).
+    assert!((total["t"].as_f64().unwrap() - t_sum).abs() < 1e-9);
+}
+
+#[test]
+fn table_has_table3_layout() {
+    let out = cybercar(&["plan", "--example", "solea"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0]
+        .split_whitespace()
+        .eq(["no", "s_k", "t_k", "awx_k", "awy_k", "aw_k"]));
+    // 2 header lines, 15 segments, the total line, the s_fin/t_fin line.
+    assert_eq!(lines.len(), 2 + 15 + 2);
+    let first: Vec<&str> = lines[2].split_whitespace().collect();
+    assert_eq!(first[0], "1");
+    assert_eq!(first[1], "17.00");
+    assert!(lines[17].starts_with("Total r.m.s. acceler."));
+    assert!(lines[18].starts_with("s_fin = 148.78"), "{}", lines[18]);
+}
+
+#[test]
+fn toml_files_are_read_and_extra_keys_ignored() {
+    let p = scratch(
+        "two.toml",
+        "title = \"demo\"\n[[waypoints]]\nname = \"a\"\nx = 0.0\ny = 0.0\ntheta = 0.0\n\
+         [[waypoints]]\nx = 10.0\ny = 0.0\ntheta = 0.0\ncolour = 3\n",
+    );
+    let v = json_of(&cybercar(&[
+        "plan",
+        "--waypoints",
+        p.to_str().unwrap(),
+        "--json",
+    ]));
+    let s = v["segments"][0]["s"].as_f64().unwrap();
+    // A straight quintic between collinear poses is the chord itself (quadrature to 1e-12).
+    assert!((s - 10.0).abs() < 1e-9);
+}
+
+/// Runs a bad input and checks: exit 2, nothing on stdout, one line on stderr naming `needle`.
+fn rejects(args: &[&str], needle: &str) {
+    let out = cybercar(args);
+    assert_eq!(out.status.code(), Some(2), "args {args:?}");
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(err.contains(needle), "{err:?} should mention {needle:?}");
+}
+
+#[test]
+fn bad_inputs_exit_2_with_one_line() {
+    let one = scratch(
+        "one.json",
+        r#"{"waypoints": [{"x": 0, "y": 0, "theta": 0}]}"#,
+    );
+    rejects(
+        &["plan", "--waypoints", one.to_str().unwrap()],
+        "at least two waypoints",
+    );
+
+    let same = scratch(
+        "same.json",
+        r#"{"waypoints": [{"x": 0, "y": 0, "theta": 0}, {"x": 5, "y": 0, "theta": 0},
+            {"x": 5, "y": 0, "theta": 1}]}"#,
+    );
+    rejects(
+        &["plan", "--waypoints", same.to_str().unwrap()],
+        "waypoints 1 and 2",
+    );
+
+    let reverse = scratch(
+        "reverse.json",
+        r#"{"waypoints": [{"x": 0, "y": 0, "theta": 0}, {"x": 10, "y": 0, "theta": 3.14159265}]}"#,
+    );
+    rejects(
+        &["plan", "--waypoints", reverse.to_str().unwrap()],
+        "segment 0",
+    );
+
+    let nan = scratch(
+        "nan.toml",
+        "[[waypoints]]\nx = 0.0\ny = 0.0\ntheta = 0.0\n[[waypoints]]\nx = nan\ny = 1.0\ntheta = 0.0\n",
+    );
+    rejects(
+        &["plan", "--waypoints", nan.to_str().unwrap()],
+        "waypoint 1",
+    );
+
+    let broken = scratch("broken.json", r#"{"waypoints": [{"x": 0, "y": 0}"#);
+    rejects(
+        &["plan", "--waypoints", broken.to_str().unwrap()],
+        "broken.json",
+    );
+
+    let missing_key = scratch("nokey.json", r#"{"points": []}"#);
+    rejects(
+        &["plan", "--waypoints", missing_key.to_str().unwrap()],
+        "waypoints",
+    );
+
+    rejects(
+        &["plan", "--waypoints", "/nonexistent/w.json"],
+        "cannot read",
+    );
+    rejects(
+        &["plan", "--example", "solea", "--wheelbase", "-1"],
+        "wheelbase",
+    );
+}
