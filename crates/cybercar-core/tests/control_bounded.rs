@@ -1,8 +1,8 @@
 //! Every controller returns finite commands within its configured limits for any finite input,
 //! including the singular points: v_r = 0, theta_e = +-pi/2, v_r cos(theta_e) + k0 sgn(ye) = 0.
 use cybercar_core::control::{
-    CarLimits, PathFollowingConfig, PathFollowingInput, PathFollowingSmc, TrackingConfig,
-    TrackingInput, TrackingSmc, PAPER_LOOK_AHEAD,
+    CarLimits, PathFollowingConfig, PathFollowingInput, PathFollowingSmc, PolarConfig, PolarSmc,
+    TrackingConfig, TrackingInput, TrackingSmc, PAPER_LOOK_AHEAD,
 };
 use cybercar_core::{Fix, PathPoint, Pose, Real, RefSample};
 use proptest::prelude::*;
@@ -102,6 +102,35 @@ fn check_tracking<S: Real>(
     Ok(())
 }
 
+fn check_polar<S: Real>(
+    r: &RefSample<f64>,
+    pose: &Pose<f64>,
+    v: f64,
+    phi: f64,
+    dt: f64,
+) -> Result<(), TestCaseError> {
+    let cfg = PolarConfig::default();
+    let lim = cfg.limits;
+    let mut c = PolarSmc::<S>::new(&cfg).unwrap();
+    let input = TrackingInput {
+        reference: conv_ref(r),
+        pose: conv_pose(pose),
+        speed: S::from_f64(v),
+        steering: S::from_f64(phi),
+    };
+    for _ in 0..3 {
+        let out = c.step(&input, S::from_f64(dt));
+        prop_assert!(
+            within(out.steering, -lim.steering_max, lim.steering_max),
+            "{out:?}"
+        );
+        prop_assert!(within(out.accel, -lim.accel_max, lim.accel_max), "{out:?}");
+        prop_assert!(within(out.speed, lim.speed_min, lim.speed_max), "{out:?}");
+        prop_assert!(out.turn_rate.is_finite(), "{out:?}");
+    }
+    Ok(())
+}
+
 fn check_path<S: Real>(
     look_ahead: f64,
     point: &Pose<f64>,
@@ -164,6 +193,24 @@ proptest! {
         check_tracking::<f64>(&r, &pose, v, phi, dt, 3)?;
         check_tracking::<f32>(&r, &pose, v, phi, dt, 3)?;
         check_tracking::<Fix>(&r, &pose, v, phi, dt, 3)?;
+    }
+
+    /// The polar baseline, with the car and the reference anywhere, the pole (origin) included.
+    #[test]
+    fn polar_commands_are_finite_and_limited(
+        r in reference(),
+        offset in prop_oneof![Just((0.0, 0.0)), (-50.0..50.0f64, -50.0..50.0f64)],
+        at_pole in any::<bool>(),
+        rel in rel_heading(),
+        v in speed(),
+        phi in -3.0..3.0f64,
+        dt in 1e-4..0.2f64,
+    ) {
+        let (x, y) = if at_pole { (0.0, 0.0) } else { (r.pose.x + offset.0, r.pose.y + offset.1) };
+        let pose = Pose::new(x, y, r.pose.theta + rel);
+        check_polar::<f64>(&r, &pose, v, phi, dt)?;
+        check_polar::<f32>(&r, &pose, v, phi, dt)?;
+        check_polar::<Fix>(&r, &pose, v, phi, dt)?;
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //!
 //! - [`tracking`]: trajectory tracking for the car (Solea & Nunes Sec. 3.1, Eq. 19-28).
 //! - [`path_following`]: path following with and without look-ahead (Sec. 3.2, Eq. 29-35).
+//! - [`polar`]: the polar-coordinate SMC after Yang & Kim (1999), the Table 4 G baseline.
 //!
 //! Shared pieces: [`errors`] (Eq. 13-14, 29-31), [`switching`] (sign, saturation, boundary layer),
 //! [`reaching`] (Eq. 22-24), [`config`] (typed validation error, actuator limits and guards).
@@ -15,6 +16,7 @@
 pub mod config;
 pub mod errors;
 pub mod path_following;
+pub mod polar;
 pub mod reaching;
 pub mod switching;
 pub mod tracking;
@@ -25,6 +27,7 @@ pub use path_following::{
     PathFollowingConfig, PathFollowingInput, PathFollowingOutput, PathFollowingSmc,
     PathFollowingState, PAPER_LOOK_AHEAD,
 };
+pub use polar::{Polar, PolarConfig, PolarInput, PolarOutput, PolarSmc, PolarState};
 pub use reaching::{Reaching, ReachingGains, ReachingLaw};
 pub use switching::{Switch, Switching};
 pub use tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState};
