@@ -63,7 +63,7 @@ use super::errors::{bicycle_turn_rate, TrackingError};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
 use crate::angle::wrap_angle;
-use crate::reference::{Pose, RefSample};
+use crate::reference::Pose;
 use crate::scalar::Real;
 
 /// Gains and options of [`PolarSmc`], in f64.
@@ -370,6 +370,7 @@ impl<S: Real> PolarSmc<S> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reference::RefSample;
 
     #[test]
     fn over_the_pole_the_commands_stay_finite() {
