@@ -1,7 +1,8 @@
 //! Every controller returns finite commands within its configured limits for any finite input,
 //! including the singular points: v_r = 0, theta_e = +-pi/2, v_r cos(theta_e) + k0 sgn(ye) = 0.
 use cybercar_core::control::{
-    CarLimits, PathFollowingConfig, PathFollowingInput, PathFollowingSmc, PolarConfig, PolarSmc,
+    CarLimits, Cmsmc, CmsmcConfig, CmsmcInput, PathFollowingConfig, PathFollowingInput,
+    PathFollowingSmc, PolarConfig, PolarSmc, Switching, SwitchingSmc, SwitchingSmcInput,
     TrackingConfig, TrackingInput, TrackingSmc, PAPER_LOOK_AHEAD,
 };
 use cybercar_core::{Fix, PathPoint, Pose, Real, RefSample};
@@ -238,4 +239,58 @@ proptest! {
         check_path::<f32>(look_ahead, &point, curvature, &pose, v, phi, accel, dt)?;
         check_path::<Fix>(look_ahead, &point, curvature, &pose, v, phi, accel, dt)?;
     }
+
+    /// Both AGV laws, fed arbitrary finite states (including steps, which kick Eq. 29's
+    /// difference term), keep every torque within +-u_max.
+    #[test]
+    fn agv_torques_are_finite_and_limited(
+        states in proptest::collection::vec((-1e3..1e3f64, -1e3..1e3f64, -1e3..1e3f64), 1..6),
+        reference in (-1e3..1e3f64, -1e3..1e3f64, -1e3..1e3f64),
+        model in (-1e4..1e4f64, -1e4..1e4f64, -1e4..1e4f64, -1e4..1e4f64),
+    ) {
+        check_agv::<f64>(&states, reference, model)?;
+        check_agv::<f32>(&states, reference, model)?;
+        check_agv::<Fix>(&states, reference, model)?;
+    }
+}
+
+fn agv_config() -> CmsmcConfig<2, 3> {
+    CmsmcConfig {
+        g: [[1.0, 0.0, 0.0], [0.0, 1.0, 5.0]],
+        b: [[3.75, 3.75], [18.75, -18.75], [0.0, 0.0]],
+        d: [2.0, 2.0],
+        rho: [0.02, 0.02],
+        period: 0.002,
+        u_max: [2.0, 1.5],
+        switching: Switching::Sign,
+        max_condition: 1e6,
+    }
+}
+
+fn check_agv<S: Real>(
+    states: &[(f64, f64, f64)],
+    r: (f64, f64, f64),
+    m: (f64, f64, f64, f64),
+) -> Result<(), TestCaseError> {
+    let cfg = agv_config();
+    let mut c = Cmsmc::<S, 2, 3>::new(&cfg).unwrap();
+    let s = SwitchingSmc::<S, 2, 3>::new(&cfg).unwrap();
+    let c3 = |v: (f64, f64, f64)| [S::from_f64(v.0), S::from_f64(v.1), S::from_f64(v.2)];
+    for &x in states {
+        let out = c.step(&CmsmcInput {
+            reference: c3(r),
+            state: c3(x),
+        });
+        let sw = s.step(&SwitchingSmcInput {
+            reference: c3(r),
+            state: c3(x),
+            reference_rate: [S::from_f64(m.0), S::from_f64(m.1)],
+            drift: [S::from_f64(m.2), S::from_f64(m.3)],
+        });
+        for (i, lim) in cfg.u_max.iter().enumerate() {
+            prop_assert!(within(out.u[i], -lim, *lim), "{out:?}");
+            prop_assert!(within(sw.u[i], -lim, *lim), "{sw:?}");
+        }
+    }
+    Ok(())
 }

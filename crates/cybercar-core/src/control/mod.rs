@@ -2,6 +2,7 @@
 //!
 //! - [`tracking`]: trajectory tracking for the car (Solea & Nunes Sec. 3.1, Eq. 19-28).
 //! - [`path_following`]: path following with and without look-ahead (Sec. 3.2, Eq. 29-35).
+//! - [`cmsmc`]: Soysal's continuous-mode SMC (Eq. 29), N channels, and the switching law of Eq. 21-22.
 //! - [`polar`]: the polar-coordinate SMC after Yang & Kim (1999), the Table 4 G baseline.
 //!
 //! Shared pieces: [`errors`] (Eq. 13-14, 29-31), [`switching`] (sign, saturation, boundary layer),
@@ -13,6 +14,7 @@
 //!
 //! [`Real`]: crate::Real
 
+pub mod cmsmc;
 pub mod config;
 pub mod errors;
 pub mod path_following;
@@ -21,6 +23,9 @@ pub mod reaching;
 pub mod switching;
 pub mod tracking;
 
+pub use cmsmc::{
+    Cmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput, CmsmcState, SwitchingSmc, SwitchingSmcInput,
+};
 pub use config::{CarLimits, ConfigError};
 pub use errors::{control_point, PathError, TrackingError};
 pub use path_following::{
