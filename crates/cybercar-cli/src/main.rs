@@ -7,6 +7,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod list;
+mod mcap_log;
+mod output;
 mod plan;
 mod run;
 mod table4;

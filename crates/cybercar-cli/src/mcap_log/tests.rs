@@ -1,0 +1,285 @@
+//! The writer against synthetic run logs, read back with the `mcap` crate's reader.
+use super::*;
+use cybercar_sim::Channel;
+use std::collections::BTreeMap as Map;
+use std::sync::atomic::Ordering;
+
+/// A circle driven at 1 m/s, sampled every `dt` for `n` samples.
+pub(crate) fn synthetic_log(n: usize, dt: f64) -> RunLog {
+    let time: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+    let radius = 10.0;
+    let th: Vec<f64> = time.iter().map(|t| t / radius).collect();
+    let x: Vec<f64> = th.iter().map(|a| radius * a.sin()).collect();
+    let y: Vec<f64> = th.iter().map(|a| radius * (1.0 - a.cos())).collect();
+    let heading: Vec<f64> = th.clone();
+    let ch = |topic: &str, fields: &[&str], data: Vec<Vec<f64>>| Channel {
+        topic: topic.into(),
+        fields: fields.iter().map(|s| s.to_string()).collect(),
+        data,
+    };
+    RunLog {
+        scenario: "synthetic-circle".into(),
+        vehicle: VehicleKind::Car,
+        time: time.clone(),
+        channels: vec![
+            ch(
+                "/reference",
+                &["x", "y", "theta", "v", "w"],
+                vec![
+                    x.clone(),
+                    y.clone(),
+                    heading.clone(),
+                    vec![1.0; n],
+                    vec![0.1; n],
+                ],
+            ),
+            ch(
+                "/state",
+                &["x", "y", "theta", "v"],
+                vec![x.clone(), y.clone(), heading, vec![1.0; n]],
+            ),
+            ch(
+                "/errors",
+                &["x_e", "y_e"],
+                vec![vec![0.01; n], vec![-0.02; n]],
+            ),
+        ],
+        planned_path: x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect(),
+        waypoints: vec![[0.0, 0.0, 0.0], [10.0, 10.0, 1.5707963267948966]],
+        metrics: Map::new(),
+    }
+}
+
+struct Read {
+    /// topic -> (schema name, schema encoding, message encoding, log times, parsed messages)
+    topics: Map<String, (String, String, String, Vec<u64>, Vec<Value>)>,
+}
+
+fn read_back(path: &Path) -> Read {
+    let bytes = std::fs::read(path).unwrap();
+    let mut topics: Map<String, (String, String, String, Vec<u64>, Vec<Value>)> = Map::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        let e = topics.entry(m.channel.topic.clone()).or_insert_with(|| {
+            (
+                schema.name.clone(),
+                schema.encoding.clone(),
+                m.channel.message_encoding.clone(),
+                vec![],
+                vec![],
+            )
+        });
+        e.3.push(m.log_time);
+        e.4.push(serde_json::from_slice(&m.data).unwrap());
+    }
+    Read { topics }
+}
+
+fn dir_entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_channel_has_its_schema_and_one_message_per_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let log = synthetic_log(1001, 0.01);
+    let flag = AtomicBool::new(false);
+    let s = write_run_mcap(&log, &path, &McapOptions::default(), &flag).unwrap();
+    assert_eq!(s.samples, 1001);
+    assert_eq!(dir_entries(dir.path()), vec!["run.mcap".to_string()]);
+    let r = read_back(&path);
+    let names: Vec<(&str, &str)> = r
+        .topics
+        .iter()
+        .map(|(t, v)| (t.as_str(), v.0.as_str()))
+        .collect();
+    assert_eq!(
+        names,
+        vec![
+            ("/errors", "cybercar.Errors"),
+            ("/reference", "cybercar.Reference"),
+            ("/scene", "foxglove.SceneUpdate"),
+            ("/state", "cybercar.State"),
+            ("/tf", "foxglove.FrameTransform"),
+            ("/trail", "foxglove.PosesInFrame"),
+        ]
+    );
+    for (topic, (_, schema_enc, msg_enc, times, _)) in &r.topics {
+        assert_eq!(schema_enc, "jsonschema", "{topic}");
+        assert_eq!(msg_enc, "json", "{topic}");
+        assert!(times.windows(2).all(|w| w[0] <= w[1]), "{topic} ascending");
+    }
+    for topic in ["/tf", "/state", "/reference", "/errors"] {
+        let times = &r.topics[topic].3;
+        assert_eq!(times.len(), 1001, "{topic}");
+        assert_eq!(times[0], 0);
+        // 1000 steps of 0.01 s: 10 s, exact to the nanosecond after rounding.
+        assert_eq!(*times.last().unwrap(), 10_000_000_000);
+    }
+    assert_eq!(r.topics["/scene"].3.len(), 1);
+    let trail = &r.topics["/trail"];
+    assert!(
+        trail.3.len() <= 200 && trail.3.len() >= 100,
+        "{}",
+        trail.3.len()
+    );
+    // The trail grows by one pose per message and ends at the last sample.
+    let last = trail.4.last().unwrap();
+    assert_eq!(last["poses"].as_array().unwrap().len(), trail.3.len());
+    assert_eq!(*trail.3.last().unwrap(), 10_000_000_000);
+    assert_eq!(s.messages, 1001 * 4 + 1 + trail.3.len() as u64);
+    assert_eq!(s.time_range_ns, (0, 10_000_000_000));
+}
+
+#[test]
+fn messages_carry_the_logged_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let log = synthetic_log(101, 0.05);
+    write_run_mcap(
+        &log,
+        &path,
+        &McapOptions::default(),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let r = read_back(&path);
+    let k = 37;
+    let state = &r.topics["/state"].4[k];
+    assert_eq!(
+        state["x"].as_f64().unwrap(),
+        log.channel("/state").unwrap().data[0][k]
+    );
+    // 37 * 0.05 = 1.85 s.
+    assert_eq!(state["timestamp"], json!({"sec": 1, "nsec": 850_000_000}));
+    let tf = &r.topics["/tf"].4[k];
+    assert_eq!(tf["parent_frame_id"], WORLD_FRAME);
+    assert_eq!(tf["child_frame_id"], BASE_FRAME);
+    let yaw = log.channel("/state").unwrap().data[2][k];
+    let qz = tf["rotation"]["z"].as_f64().unwrap();
+    let qw = tf["rotation"]["w"].as_f64().unwrap();
+    // atan2 of the half-angle parts recovers the yaw to rounding (1e-12 rad).
+    assert!((2.0 * qz.atan2(qw) - yaw).abs() < 1e-12);
+    let scene = &r.topics["/scene"].4[0];
+    let ids: Vec<&str> = scene["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, vec!["planned_path", "waypoints", "vehicle"]);
+    assert_eq!(scene["entities"][0]["lines"][0]["type"], 0);
+    assert_eq!(
+        scene["entities"][0]["lines"][0]["points"]
+            .as_array()
+            .unwrap()
+            .len(),
+        101
+    );
+    assert_eq!(scene["entities"][2]["frame_id"], BASE_FRAME);
+    assert_eq!(scene["entities"][2]["frame_locked"], true);
+}
+
+#[test]
+fn decimation_keeps_every_nth_sample_and_the_last() {
+    assert_eq!(kept_indices(10, 3), vec![0, 3, 6, 9]);
+    assert_eq!(kept_indices(11, 3), vec![0, 3, 6, 9, 10]);
+    assert_eq!(kept_indices(1, 5), vec![0]);
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full.mcap");
+    let small = dir.path().join("small.mcap");
+    let log = synthetic_log(5001, 0.001);
+    let flag = AtomicBool::new(false);
+    write_run_mcap(&log, &full, &McapOptions::default(), &flag).unwrap();
+    let opts = McapOptions {
+        decimate: 10,
+        ..McapOptions::default()
+    };
+    let s = write_run_mcap(&log, &small, &opts, &flag).unwrap();
+    assert_eq!(s.samples, 501);
+    let r = read_back(&small);
+    assert_eq!(r.topics["/tf"].3.len(), 501);
+    assert_eq!(*r.topics["/tf"].3.last().unwrap(), 5_000_000_000);
+    let (a, b) = (
+        std::fs::metadata(&full).unwrap().len(),
+        std::fs::metadata(&small).unwrap().len(),
+    );
+    assert!(b * 3 < a, "decimated file {b} B should be far below {a} B");
+}
+
+#[test]
+fn a_raised_interrupt_flag_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let flag = AtomicBool::new(false);
+    flag.store(true, Ordering::SeqCst);
+    let e = write_run_mcap(
+        &synthetic_log(100, 0.01),
+        &path,
+        &McapOptions::default(),
+        &flag,
+    )
+    .unwrap_err();
+    assert!(matches!(e, McapLogError::Interrupted(_)));
+    assert!(dir_entries(dir.path()).is_empty());
+}
+
+#[test]
+fn a_non_finite_value_is_an_error_naming_it_and_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let mut log = synthetic_log(100, 0.01);
+    log.channels[2].data[1][42] = f64::NAN;
+    let e = write_run_mcap(
+        &log,
+        &path,
+        &McapOptions::default(),
+        &AtomicBool::new(false),
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("/errors") && msg.contains("y_e") && msg.contains("0.42"),
+        "{msg}"
+    );
+    assert!(dir_entries(dir.path()).is_empty());
+}
+
+#[test]
+fn malformed_logs_are_typed_errors() {
+    let mut log = synthetic_log(10, 0.1);
+    log.channels[0].data[3].pop();
+    assert_eq!(
+        validate(&log),
+        Err(LogError::ColumnLength {
+            topic: "/reference".into(),
+            field: "v".into(),
+            len: 9,
+            expected: 10
+        })
+    );
+    let mut log = synthetic_log(10, 0.1);
+    log.time[5] = 0.1;
+    assert_eq!(
+        validate(&log),
+        Err(LogError::BadTime {
+            index: 5,
+            time: 0.1
+        })
+    );
+    let mut log = synthetic_log(10, 0.1);
+    log.channels.retain(|c| c.topic != "/state");
+    assert!(matches!(
+        pose_columns(&log),
+        Err(LogError::MissingField { .. })
+    ));
+    let empty = synthetic_log(0, 0.1);
+    assert_eq!(validate(&empty), Err(LogError::Empty));
+}

@@ -1,0 +1,174 @@
+//! Output files written completely or not at all, and the Ctrl-C (SIGINT) flag that stops a run.
+//!
+//! Every file the CLI writes (MCAP logs, figures) goes to a temporary name in the target's own
+//! directory and is renamed onto the target only once it is complete: a reader never sees a
+//! half-written file at the target path, and a failed or interrupted write leaves nothing behind
+//! (the temporary file is deleted when dropped).
+
+use std::fs::File;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// An error creating, writing or committing an output file.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The temporary file could not be created next to the target.
+    #[error("cannot create a temporary file in {dir}: {source}")]
+    Create {
+        /// Directory of the target.
+        dir: PathBuf,
+        /// Cause.
+        source: io::Error,
+    },
+    /// Flushing or renaming onto the target failed.
+    #[error("cannot write {path}: {source}")]
+    Commit {
+        /// The target path.
+        path: PathBuf,
+        /// Cause.
+        source: io::Error,
+    },
+}
+
+/// A file being written under a temporary name, renamed onto its target by [`AtomicFile::commit`].
+#[derive(Debug)]
+pub struct AtomicFile {
+    tmp: tempfile::NamedTempFile,
+    target: PathBuf,
+}
+
+impl AtomicFile {
+    /// Starts writing `target`: creates a hidden temporary file in the same directory (so the
+    /// final rename is atomic on one file system).
+    pub fn create(target: &Path) -> Result<Self, OutputError> {
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "output".to_string());
+        let tmp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".tmp")
+            .tempfile_in(&dir)
+            .map_err(|source| OutputError::Create { dir, source })?;
+        Ok(AtomicFile {
+            tmp,
+            target: target.to_path_buf(),
+        })
+    }
+
+    /// The open temporary file to write into.
+    pub fn file(&self) -> &File {
+        self.tmp.as_file()
+    }
+
+    /// The temporary path (for messages and tests).
+    pub fn temp_path(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    /// Syncs the data to disk and renames the temporary file onto the target (replacing it).
+    pub fn commit(self) -> Result<PathBuf, OutputError> {
+        let target = self.target;
+        self.tmp
+            .as_file()
+            .sync_all()
+            .map_err(|source| OutputError::Commit {
+                path: target.clone(),
+                source,
+            })?;
+        self.tmp.persist(&target).map_err(|e| OutputError::Commit {
+            path: target.clone(),
+            source: e.error,
+        })?;
+        Ok(target)
+    }
+}
+
+/// The run was stopped by Ctrl-C (SIGINT) before its outputs were complete.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("interrupted (SIGINT): no output written")]
+pub struct Interrupted;
+
+static INTERRUPT: AtomicBool = AtomicBool::new(false);
+
+/// Installs the SIGINT handler: it only raises a flag, which long loops poll through
+/// [`interrupt_flag`], so they can drop their temporary files and exit non-zero.
+pub fn install_interrupt_handler() -> anyhow::Result<()> {
+    ctrlc::set_handler(|| INTERRUPT.store(true, Ordering::SeqCst))?;
+    Ok(())
+}
+
+/// The flag raised by SIGINT.
+pub fn interrupt_flag() -> &'static AtomicBool {
+    &INTERRUPT
+}
+
+/// `Err(Interrupted)` once `flag` is raised.
+pub fn check(flag: &AtomicBool) -> Result<(), Interrupted> {
+    if flag.load(Ordering::Relaxed) {
+        Err(Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn entries(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn commit_renames_onto_target_and_leaves_no_temp() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.bin");
+        let f = AtomicFile::create(&target).unwrap();
+        assert!(!target.exists(), "nothing at the target before commit");
+        (&*f.file()).write_all(b"hello").unwrap();
+        f.commit().unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"hello");
+        assert_eq!(entries(dir.path()), vec!["out.bin".to_string()]);
+    }
+
+    #[test]
+    fn dropped_file_leaves_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("out.bin");
+        {
+            let f = AtomicFile::create(&target).unwrap();
+            (&*f.file()).write_all(b"partial").unwrap();
+            assert!(f.temp_path().exists());
+        }
+        assert!(entries(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn missing_directory_is_a_create_error_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("no/such/dir/out.bin");
+        let e = AtomicFile::create(&target).unwrap_err();
+        assert!(matches!(e, OutputError::Create { .. }));
+        assert!(e.to_string().contains("no/such/dir"), "{e}");
+    }
+
+    #[test]
+    fn check_reports_a_raised_flag() {
+        let flag = AtomicBool::new(false);
+        assert_eq!(check(&flag), Ok(()));
+        flag.store(true, Ordering::SeqCst);
+        assert_eq!(check(&flag), Err(Interrupted));
+    }
+}
