@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod figures;
 mod list;
 mod mcap_log;
 mod output;

@@ -478,4 +478,4 @@ pub fn write_run_mcap(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
