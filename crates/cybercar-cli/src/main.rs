@@ -12,6 +12,7 @@ mod mcap_log;
 mod output;
 mod plan;
 mod run;
+mod sweep;
 mod table4;
 mod waypoints;
 
