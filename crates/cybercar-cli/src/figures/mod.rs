@@ -112,11 +112,17 @@ fn time_desc() -> String {
     "time [s]".to_string()
 }
 
+/// A time series, its non-finite samples (signals that do not apply) left out.
 fn series(label: &str, t: &[f64], y: &[f64], scale: f64, kind: SeriesKind) -> Series {
-    let scaled: Vec<f64> = y.iter().map(|v| v * scale).collect();
+    let (tf, yf): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(y)
+        .filter(|(_, v)| v.is_finite())
+        .map(|(t, v)| (*t, v * scale))
+        .unzip();
     Series {
         label: label.to_string(),
-        points: envelope(t, &scaled, MAX_POINTS),
+        points: envelope(&tf, &yf, MAX_POINTS),
         kind,
     }
 }
@@ -198,6 +204,7 @@ fn pair(t: &[f64], desired: Option<&[f64]>, real: Option<&[f64]>, scale: f64) ->
     if let Some(r) = real {
         v.push(series("real", t, r, scale, SeriesKind::Real));
     }
+    v.retain(|s| !s.points.is_empty());
     v
 }
 
@@ -271,6 +278,9 @@ fn errors_figure(log: &RunLog) -> Option<Figure> {
     for (i, (f, col)) in ch.fields.iter().zip(&ch.data).enumerate() {
         let unit = signals::unit_of(f);
         let s = series(f, t, col, 1.0, SeriesKind::Other(i));
+        if s.points.is_empty() {
+            continue;
+        }
         match by_unit.iter_mut().find(|(u, _)| *u == unit) {
             Some((_, v)) => v.push(s),
             None => by_unit.push((unit.to_string(), vec![s])),
@@ -301,6 +311,7 @@ fn steering_figure(log: &RunLog, l: &Lookup) -> Option<Figure> {
     if let Some(c) = l.command_any(names) {
         s.push(series("command", t, c, deg, SeriesKind::Other(0)));
     }
+    s.retain(|s| !s.points.is_empty());
     if s.is_empty() {
         return None;
     }
@@ -330,6 +341,10 @@ fn motors_figure(log: &RunLog) -> Option<Figure> {
     for (i, (f, col)) in ch.fields.iter().zip(&ch.data).enumerate() {
         let unit = signals::unit_of(f);
         let s = series(f, t, col, 1.0, SeriesKind::Other(i));
+        // Motor commands are torques; the outer loop's v and w commands are in velocity.png.
+        if unit != "N m" || s.points.is_empty() {
+            continue;
+        }
         let y_desc = format!("command [{unit}]");
         match panels.iter_mut().find(|p| p.y_desc == y_desc) {
             Some(p) => p.series.push(s),

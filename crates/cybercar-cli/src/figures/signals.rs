@@ -6,7 +6,15 @@ use cybercar_sim::{RunLog, VehicleKind};
 /// Field names a steering angle may have (car only: Solea & Nunes call it phi).
 pub const STEERING_FIELDS: &[&str] = &["steering", "delta", "phi", "steer"];
 const SPEED_FIELDS: &[&str] = &["v", "speed", "v_d", "v_r", "v_ref"];
-const YAW_RATE_FIELDS: &[&str] = &["w", "omega", "w_d", "w_r", "phi_dot", "theta_dot"];
+const YAW_RATE_FIELDS: &[&str] = &[
+    "w",
+    "yaw_rate",
+    "omega",
+    "w_d",
+    "w_r",
+    "phi_dot",
+    "theta_dot",
+];
 const CAR_HEADING_FIELDS: &[&str] = &["theta", "heading", "theta_d", "theta_r"];
 const AGV_HEADING_FIELDS: &[&str] = &["phi", "theta", "heading", "phi_d", "phi_r"];
 
@@ -95,20 +103,32 @@ pub fn unit_of(field: &str) -> &'static str {
     if let Some((_, u)) = suffixes.iter().find(|(s, _)| f.ends_with(s)) {
         return u;
     }
-    let angle = ["theta", "phi", "delta", "steer", "heading", "psi", "alpha"]
-        .iter()
-        .any(|a| f.contains(a));
+    let angle = [
+        "theta",
+        "phi",
+        "delta",
+        "steer",
+        "heading",
+        "psi",
+        "alpha",
+        "direction",
+    ]
+    .iter()
+    .any(|a| f.contains(a));
     if f.contains("acc") || f.starts_with("a_") {
         "m/s^2"
-    } else if f.contains("torque") || f.starts_with("tau") {
+    } else if f.contains("torque") || f.starts_with("tau") || f.starts_with("disturbance") {
+        // AGV disturbances are wheel torques (the car's input noise is named noise_*).
         "N m"
-    } else if angle && (f.contains("dot") || f.contains("rate")) {
+    } else if f.contains("curvature") {
+        "1/m"
+    } else if f.ends_with("rate") || ((angle || f.starts_with('w')) && f.contains("dot")) {
         "rad/s"
     } else if angle {
         "rad"
     } else if f == "w" || f.starts_with("w_") || f.starts_with("omega") {
         "rad/s"
-    } else if f == "v" || f.starts_with("v_") || f.contains("speed") {
+    } else if f == "v" || f.starts_with("v_") || f.contains("speed") || f.contains("velocity") {
         "m/s"
     } else if f.starts_with('x') || f.starts_with('y') || f.starts_with("e_") || f == "s" {
         "m"
@@ -225,6 +245,17 @@ mod tests {
         assert_eq!(unit_of("tau_l"), "N m");
         assert_eq!(unit_of("steering_rad"), "rad");
         assert_eq!(unit_of("s1"), "SI");
+        // The simulator's names.
+        assert_eq!(unit_of("xe"), "m");
+        assert_eq!(unit_of("ye"), "m");
+        assert_eq!(unit_of("yaw_rate"), "rad/s");
+        assert_eq!(unit_of("turn_rate"), "rad/s");
+        assert_eq!(unit_of("velocity"), "m/s");
+        assert_eq!(unit_of("direction"), "rad");
+        assert_eq!(unit_of("disturbance_left"), "N m");
+        assert_eq!(unit_of("noise_steering"), "rad");
+        assert_eq!(unit_of("noise_speed"), "m/s");
+        assert_eq!(unit_of("curvature"), "1/m");
     }
 
     #[test]

@@ -212,6 +212,17 @@ fn plan_figures_cover_path_velocity_and_accelerations() {
 #[test]
 fn a_malformed_log_is_an_error_not_a_figure() {
     let mut log = car_log();
-    log.channels[0].data[0][3] = f64::INFINITY;
+    log.channels[0].data[0].pop();
     assert!(matches!(run_figures(&log), Err(FigureError::Log(_))));
+    // A signal that does not apply (NaN) is left out, not drawn.
+    let mut log = car_log();
+    log.channels[2].data[1] = vec![f64::NAN; log.time.len()];
+    let figs = run_figures(&log).unwrap();
+    let errors = figs.iter().find(|f| f.name == "errors").unwrap();
+    let labels: Vec<&str> = errors
+        .panels
+        .iter()
+        .flat_map(|p| p.series.iter().map(|s| s.label.as_str()))
+        .collect();
+    assert_eq!(labels, vec!["x_e"]);
 }

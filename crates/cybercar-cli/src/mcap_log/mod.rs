@@ -91,7 +91,7 @@ pub enum LogError {
         /// The time, s.
         time: f64,
     },
-    /// A value that JSON cannot carry (NaN or infinite).
+    /// A pose value that is not finite (the transform and trail need finite poses).
     #[error("channel {topic} field {field} is not finite ({value}) at t = {time} s")]
     NonFinite {
         /// Topic.
@@ -136,8 +136,9 @@ pub enum McapLogError {
     Interrupted(#[from] Interrupted),
 }
 
-/// Checks the shape of a log: one value per instant in every column, ascending finite times,
-/// finite values.
+/// Checks the shape of a log: one value per instant in every column, ascending finite times.
+/// Values may be NaN where a signal does not apply (e.g. path errors of an AGV run without a
+/// path): plain channels carry them as JSON `null`.
 pub fn validate(log: &RunLog) -> Result<(), LogError> {
     let n = log.time.len();
     if n == 0 {
@@ -166,14 +167,6 @@ pub fn validate(log: &RunLog) -> Result<(), LogError> {
                     field: field.clone(),
                     len: col.len(),
                     expected: n,
-                });
-            }
-            if let Some(k) = col.iter().position(|v| !v.is_finite()) {
-                return Err(LogError::NonFinite {
-                    topic: ch.topic.clone(),
-                    field: field.clone(),
-                    time: log.time[k],
-                    value: col[k],
                 });
             }
         }
@@ -304,7 +297,12 @@ fn encode_scalar(buf: &mut Vec<u8>, ns: u64, keys: &[Vec<u8>], values: impl Iter
         buf.push(b',');
         buf.extend_from_slice(key);
         buf.push(b':');
-        let _ = serde_json::to_writer(&mut *buf, &v);
+        if v.is_finite() {
+            let _ = serde_json::to_writer(&mut *buf, &v);
+        } else {
+            // Not applicable in this run (or not finite): JSON has no NaN.
+            buf.extend_from_slice(b"null");
+        }
     }
     buf.push(b'}');
 }
@@ -366,6 +364,17 @@ pub fn write_run_mcap(
     }
     validate(log)?;
     let [xs, ys, headings] = pose_columns(log)?;
+    for (col, field) in [(xs, "x"), (ys, "y"), (headings, "heading")] {
+        if let Some(k) = col.iter().position(|v| !v.is_finite()) {
+            return Err(LogError::NonFinite {
+                topic: "/state".into(),
+                field: field.into(),
+                time: log.time[k],
+                value: col[k],
+            }
+            .into());
+        }
+    }
     check(cancel)?;
 
     let file = AtomicFile::create(target)?;

@@ -237,7 +237,11 @@ pub fn scalar_channel(topic: &str, fields: &[String]) -> Value {
     let mut props = Map::new();
     props.insert("timestamp".into(), time("Simulated time of the sample"));
     for f in fields {
-        props.insert(f.clone(), number(&format!("{topic} field {f}")));
+        props.insert(
+            f.clone(),
+            json!({"type": ["number", "null"],
+                   "description": format!("{topic} field {f} (SI units; null where it does not apply)")}),
+        );
     }
     let mut required = vec![Value::from("timestamp")];
     required.extend(fields.iter().map(|f| Value::from(f.as_str())));
@@ -268,6 +272,6 @@ mod tests {
         assert_eq!(scalar_schema_name("/a/b"), "cybercar.A.B");
         let s = scalar_channel("/errors", &["x_e".into(), "y_e".into()]);
         assert_eq!(s["required"], json!(["timestamp", "x_e", "y_e"]));
-        assert_eq!(s["properties"]["y_e"]["type"], "number");
+        assert_eq!(s["properties"]["y_e"]["type"], json!(["number", "null"]));
     }
 }

@@ -232,11 +232,11 @@ fn a_raised_interrupt_flag_leaves_no_file() {
 }
 
 #[test]
-fn a_non_finite_value_is_an_error_naming_it_and_leaves_no_file() {
+fn a_non_finite_pose_is_an_error_naming_it_and_leaves_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     let mut log = synthetic_log(100, 0.01);
-    log.channels[2].data[1][42] = f64::NAN;
+    log.channels[1].data[1][42] = f64::NAN;
     let e = write_run_mcap(
         &log,
         &path,
@@ -246,10 +246,31 @@ fn a_non_finite_value_is_an_error_naming_it_and_leaves_no_file() {
     .unwrap_err();
     let msg = e.to_string();
     assert!(
-        msg.contains("/errors") && msg.contains("y_e") && msg.contains("0.42"),
+        msg.contains("/state") && msg.contains(" y ") && msg.contains("0.42"),
         "{msg}"
     );
     assert!(dir_entries(dir.path()).is_empty());
+}
+
+#[test]
+fn a_value_that_does_not_apply_is_null() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let mut log = synthetic_log(100, 0.01);
+    log.channels[2].data[1] = vec![f64::NAN; 100];
+    write_run_mcap(
+        &log,
+        &path,
+        &McapOptions::default(),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let r = read_back(&path);
+    let errors = &r.topics["/errors"].4;
+    assert_eq!(errors.len(), 100);
+    assert!(errors
+        .iter()
+        .all(|m| m["y_e"].is_null() && m["x_e"] == 0.01));
 }
 
 #[test]
