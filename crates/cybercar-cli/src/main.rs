@@ -12,6 +12,7 @@ mod mcap_log;
 mod output;
 mod plan;
 mod run;
+mod run_outputs;
 mod sweep;
 mod table4;
 mod waypoints;
@@ -34,6 +35,8 @@ enum Command {
     List(list::ListArgs),
     /// Run Table 4's cases A-G and print them beside the paper's values.
     Table4(table4::Table4Args),
+    /// Run a scenario over many seeds (and swept fields) in parallel; print metric distributions.
+    Sweep(sweep::cli::SweepArgs),
 }
 
 /// An error caused by the user's input: reported in one line, exit code 2.
@@ -55,10 +58,15 @@ fn run() -> anyhow::Result<()> {
         Command::Run(args) => run::run(&args),
         Command::List(args) => list::run(&args),
         Command::Table4(args) => table4::run(&args),
+        Command::Sweep(args) => sweep::cli::run(&args),
     }
 }
 
 fn main() -> ExitCode {
+    if let Err(e) = output::install_interrupt_handler() {
+        eprintln!("error: cannot handle SIGINT: {e}");
+        return ExitCode::from(1);
+    }
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -70,7 +78,10 @@ fn main() -> ExitCode {
                 .collect::<Vec<_>>()
                 .join(": ");
             eprintln!("error: {}", msg.replace('\n', " "));
-            if input {
+            if output::interrupted() {
+                // 128 + SIGINT, as a shell reports a process ended by Ctrl-C.
+                ExitCode::from(130)
+            } else if input {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)

@@ -66,7 +66,8 @@ impl AtomicFile {
         self.tmp.as_file()
     }
 
-    /// The temporary path (for messages and tests).
+    /// The temporary path.
+    #[cfg(test)]
     pub fn temp_path(&self) -> &Path {
         self.tmp.path()
     }
@@ -108,6 +109,11 @@ pub fn interrupt_flag() -> &'static AtomicBool {
     &INTERRUPT
 }
 
+/// Whether SIGINT has arrived.
+pub fn interrupted() -> bool {
+    INTERRUPT.load(Ordering::SeqCst)
+}
+
 /// `Err(Interrupted)` once `flag` is raised.
 pub fn check(flag: &AtomicBool) -> Result<(), Interrupted> {
     if flag.load(Ordering::Relaxed) {
@@ -137,7 +143,7 @@ mod tests {
         let target = dir.path().join("out.bin");
         let f = AtomicFile::create(&target).unwrap();
         assert!(!target.exists(), "nothing at the target before commit");
-        (&*f.file()).write_all(b"hello").unwrap();
+        f.file().write_all(b"hello").unwrap();
         f.commit().unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"hello");
         assert_eq!(entries(dir.path()), vec!["out.bin".to_string()]);
@@ -149,7 +155,7 @@ mod tests {
         let target = dir.path().join("out.bin");
         {
             let f = AtomicFile::create(&target).unwrap();
-            (&*f.file()).write_all(b"partial").unwrap();
+            f.file().write_all(b"partial").unwrap();
             assert!(f.temp_path().exists());
         }
         assert!(entries(dir.path()).is_empty());

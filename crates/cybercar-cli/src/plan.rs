@@ -41,6 +41,9 @@ pub struct PlanArgs {
     /// Wheelbase l for the steering angle atan(l * curvature), m.
     #[arg(long, value_name = "L", allow_negative_numbers = true)]
     pub wheelbase: Option<f64>,
+    /// Write the planner's figures (path, velocities, accelerations) as PNG files into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
 }
 
 impl PlanArgs {
@@ -99,6 +102,10 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     } else {
         table(&traj)
     };
+    if let Some(dir) = &args.figures {
+        crate::figures::write_plan_figures(&traj, &args.load_waypoints()?.1, dir)
+            .with_context(|| format!("--figures {}", dir.display()))?;
+    }
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())

@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use cybercar_sim::{runner, Scenario};
+use cybercar_sim::Scenario;
 
 /// Arguments of `cybercar run`.
 #[derive(clap::Args, Debug)]
@@ -15,6 +15,9 @@ pub struct RunArgs {
     /// Seed of the noise generators (overrides the scenario's `seed`).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// --mcap, --figures, --decimate.
+    #[command(flatten)]
+    pub outputs: crate::run_outputs::OutputArgs,
 }
 
 /// Loads the scenario named on the command line and applies `--seed`.
@@ -34,7 +37,8 @@ pub fn fmt_metric(v: Option<f64>) -> String {
 /// Runs `cybercar run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let sc = load(&args.scenario, args.seed)?;
-    let log = runner::run(&sc).map_err(crate::InputError::from_display)?;
+    let log = crate::run_outputs::simulate(&sc)?;
+    crate::run_outputs::write(&args.outputs, &log)?;
     let mut out = String::new();
     if args.json {
         let obj = serde_json::json!({ "scenario": sc.name, "metrics": log.metrics });

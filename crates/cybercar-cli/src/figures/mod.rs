@@ -448,6 +448,24 @@ pub fn plan_figures(samples: &[RefSample<f64>], waypoints: &[[f64; 3]]) -> Vec<F
     ]
 }
 
+/// Sampling period of the trajectory for the plan figures, s (20 Hz: smooth at figure scale).
+const PLAN_SAMPLE_S: f64 = 0.05;
+
+/// Samples `traj` and writes [`plan_figures`] into `dir`.
+pub fn write_plan_figures(
+    traj: &cybercar_core::trajectory::Trajectory<f64>,
+    waypoints: &[cybercar_core::Pose<f64>],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let samples: Vec<RefSample<f64>> = traj.samples(PLAN_SAMPLE_S).collect();
+    let wps: Vec<[f64; 3]> = waypoints.iter().map(|p| [p.x, p.y, p.theta]).collect();
+    write_figures(
+        &plan_figures(&samples, &wps),
+        dir,
+        crate::output::interrupt_flag(),
+    )
+}
+
 /// Writes every figure as `DIR/NAME.png` (creating `DIR`), each through a temporary file.
 /// Returns the paths written. Stops at the first error or when `cancel` is raised.
 pub fn write_figures(

@@ -164,11 +164,13 @@ fn draw_panel<DB: DrawingBackend>(
             .legend(move |(x, y)| Circle::new((x + 12, y), 5, marker.filled()));
         chart
             .draw_series(panel.markers.iter().map(|(x, y, name)| {
-                Text::new(
-                    name.clone(),
-                    (*x, *y),
-                    (FONT, 16).into_font().color(&marker),
-                )
+                // A pixel offset beside the marker, so the label never covers it.
+                EmptyElement::at((*x, *y))
+                    + Text::new(
+                        name.clone(),
+                        (7, -20),
+                        (FONT, 16).into_font().color(&marker),
+                    )
             }))
             .map_err(draw_err)?;
     }

@@ -45,19 +45,21 @@ pub(crate) fn synthetic_log(n: usize, dt: f64) -> RunLog {
             ),
         ],
         planned_path: x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect(),
-        waypoints: vec![[0.0, 0.0, 0.0], [10.0, 10.0, 1.5707963267948966]],
+        waypoints: vec![[0.0, 0.0, 0.0], [10.0, 10.0, std::f64::consts::FRAC_PI_2]],
         metrics: Map::new(),
     }
 }
 
+/// Per topic: schema name, schema encoding, message encoding, log times, parsed messages.
+type Topic = (String, String, String, Vec<u64>, Vec<Value>);
+
 struct Read {
-    /// topic -> (schema name, schema encoding, message encoding, log times, parsed messages)
-    topics: Map<String, (String, String, String, Vec<u64>, Vec<Value>)>,
+    topics: Map<String, Topic>,
 }
 
 fn read_back(path: &Path) -> Read {
     let bytes = std::fs::read(path).unwrap();
-    let mut topics: Map<String, (String, String, String, Vec<u64>, Vec<Value>)> = Map::new();
+    let mut topics: Map<String, Topic> = Map::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let schema = m.channel.schema.as_ref().unwrap();

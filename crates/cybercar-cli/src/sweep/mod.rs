@@ -4,6 +4,7 @@
 //! Jobs (combination x seed) run on rayon's pool (every core; `RAYON_NUM_THREADS` caps it).
 //! Results are collected in job order, so the output does not depend on the thread count.
 
+pub mod cli;
 pub mod overrides;
 
 use std::collections::BTreeMap;

@@ -1,0 +1,75 @@
+//! The viewing outputs of `cybercar run`: `--mcap FILE`, `--figures DIR`, `--decimate N`, and a
+//! simulation loop that stops on Ctrl-C (SIGINT) so that no output is written after it.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use cybercar_sim::plan::Plan;
+use cybercar_sim::runner::Simulation;
+use cybercar_sim::{RunLog, Scenario};
+
+use crate::output::{check, interrupt_flag};
+
+/// The output flags of `cybercar run`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct OutputArgs {
+    /// Write the run as an MCAP file that Foxglove opens (/tf, /scene, /trail and scalar channels).
+    #[arg(long, value_name = "FILE")]
+    pub mcap: Option<PathBuf>,
+    /// Write the papers' figures as PNG files into DIR (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
+    /// Keep every N-th logged sample (and the last) in the MCAP file.
+    #[arg(long, value_name = "N", default_value_t = 1,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub decimate: u64,
+}
+
+/// Control steps between two looks at the SIGINT flag.
+const POLL_STEPS: u64 = 4096;
+
+/// Runs the scenario to its end like `runner::run`, but stops with `Interrupted` once SIGINT
+/// has arrived. A scenario the simulator rejects is an input error.
+pub fn simulate(scenario: &Scenario) -> anyhow::Result<RunLog> {
+    let plan = Plan::for_scenario(scenario).map_err(crate::InputError::from_display)?;
+    let mut sim =
+        Simulation::new(scenario, plan.as_ref()).map_err(crate::InputError::from_display)?;
+    let flag = interrupt_flag();
+    let mut k = 0u64;
+    while sim.step() {
+        k += 1;
+        if k % POLL_STEPS == 0 {
+            check(flag)?;
+        }
+    }
+    check(flag)?;
+    Ok(sim.finish())
+}
+
+/// Writes the outputs asked for; each file is complete or absent. Reports them on stderr.
+pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
+    let flag = interrupt_flag();
+    if let Some(path) = &args.mcap {
+        let opts = crate::mcap_log::McapOptions {
+            decimate: args.decimate as usize,
+            ..Default::default()
+        };
+        let s = crate::mcap_log::write_run_mcap(log, path, &opts, flag)
+            .with_context(|| format!("--mcap {}", path.display()))?;
+        eprintln!(
+            "wrote {}: {} messages, {} samples, t = {:.3} .. {:.3} s",
+            s.path.display(),
+            s.messages,
+            s.samples,
+            s.time_range_ns.0 as f64 * 1e-9,
+            s.time_range_ns.1 as f64 * 1e-9
+        );
+    }
+    if let Some(dir) = &args.figures {
+        let figs = crate::figures::run_figures(log)?;
+        let written = crate::figures::write_figures(&figs, dir, flag)
+            .with_context(|| format!("--figures {}", dir.display()))?;
+        eprintln!("wrote {} figures in {}", written.len(), dir.display());
+    }
+    Ok(())
+}

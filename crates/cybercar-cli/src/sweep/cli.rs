@@ -1,0 +1,87 @@
+//! `cybercar sweep SCENARIO --seeds N [--set key=v1,v2,...] [--json | --csv]`.
+
+use std::io::Write;
+
+use cybercar_sim::{runner, Scenario};
+
+use super::overrides::{apply, combinations, parse_set};
+use super::{format_csv, format_json, format_table, run_sweep, stderr_is_terminal, Metrics};
+use crate::output::interrupt_flag;
+
+/// Arguments of `cybercar sweep`.
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// A built-in scenario name (see `cybercar list`) or a path to a scenario TOML file.
+    pub scenario: String,
+    /// Runs per combination, with seeds FIRST_SEED .. FIRST_SEED + N.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    pub seeds: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Sweep a scenario field by its dotted key, e.g. `--set noise.variance=0,0.05,0.1`
+    /// (repeatable: every combination runs).
+    #[arg(long = "set", value_name = "KEY=V1,V2,...")]
+    pub set: Vec<String>,
+    /// Print the distributions as one JSON object.
+    #[arg(long, conflicts_with = "csv")]
+    pub json: bool,
+    /// Print the distributions as CSV.
+    #[arg(long)]
+    pub csv: bool,
+}
+
+/// One run of a sweep: the metrics only (the log keeps one sample, metrics use every step).
+fn run_one(base: &Scenario, seed: u64) -> Result<Metrics, String> {
+    let mut sc = base.clone();
+    sc.seed = seed;
+    sc.log_decimation = usize::MAX / 2;
+    runner::run(&sc)
+        .map(|log| log.metrics)
+        .map_err(|e| e.to_string())
+}
+
+/// Runs `cybercar sweep`.
+pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
+    let base = Scenario::load(&args.scenario).map_err(crate::InputError::from_display)?;
+    let specs = args
+        .set
+        .iter()
+        .map(|s| parse_set(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(crate::InputError::from_display)?;
+    let mut combos = Vec::new();
+    for c in combinations(&specs) {
+        let sc = apply(&base, &c).map_err(crate::InputError::from_display)?;
+        sc.validate().map_err(|e| {
+            let set: Vec<String> = c.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            crate::InputError::from_display(format!("--set {}: {e}", set.join(" ")))
+        })?;
+        combos.push((c, sc));
+    }
+    let report = run_sweep(
+        &base.name,
+        combos,
+        args.seeds as usize,
+        args.first_seed,
+        run_one,
+        stderr_is_terminal(),
+        interrupt_flag(),
+    )?;
+    let text = if args.json {
+        format_json(&report) + "\n"
+    } else if args.csv {
+        format_csv(&report)
+    } else {
+        format_table(&report)
+    };
+    std::io::stdout().lock().write_all(text.as_bytes())?;
+    eprintln!(
+        "sweep: {} runs in {:.2} s ({:.1} runs/s) on {} threads",
+        report.total_runs(),
+        report.elapsed.as_secs_f64(),
+        report.throughput(),
+        report.threads
+    );
+    Ok(())
+}

@@ -1,0 +1,59 @@
+//! `cybercar plan --figures DIR` on the real binary: the planner's three figures as PNGs of the
+//! stated size, next to the usual table.
+
+use std::process::Command;
+
+#[test]
+fn plan_writes_path_velocity_and_acceleration_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("plan");
+    let out = Command::new(env!("CARGO_BIN_EXE_cybercar"))
+        .args([
+            "plan",
+            "--example",
+            "solea",
+            "--figures",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("t_fin"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["accelerations.png", "path.png", "velocity.png"]);
+    for n in &names {
+        let img = image::open(dir.join(n)).unwrap();
+        assert_eq!((img.width(), img.height()), (1200, 800), "{n}");
+    }
+}
+
+#[test]
+fn plan_figures_into_a_file_path_fail_without_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let blocker = tmp.path().join("f");
+    std::fs::write(&blocker, b"x").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cybercar"))
+        .args([
+            "plan",
+            "--example",
+            "solea",
+            "--figures",
+            blocker.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        out.stdout.is_empty(),
+        "no table printed when the figures failed"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--figures"));
+}
