@@ -210,3 +210,57 @@ fn reference_sample_is_consistent() {
         );
     }
 }
+
+/// Largest differences (position m, heading rad, speed m/s, curvature 1/m, accelerations
+/// m/s^2) between the f64 samples and another scalar's of the same plan, over 2000 instants.
+fn max_differences<S: cybercar::Real>(t: &Trajectory<f64>) -> [f64; 5] {
+    let other: Trajectory<S> = t.cast();
+    let mut worst = [0f64; 5];
+    for i in 0..2000 {
+        let time = t.duration() * i as f64 / 1999.0;
+        let a = t.sample(time);
+        let b = other.sample(S::from_f64(time));
+        let d = [
+            (a.pose.x - b.pose.x.to_f64()).hypot(a.pose.y - b.pose.y.to_f64()),
+            cybercar::wrap_angle(a.pose.theta - b.pose.theta.to_f64()).abs(),
+            (a.v - b.v.to_f64()).abs(),
+            (a.curvature - b.curvature.to_f64()).abs(),
+            (a.accel_long - b.accel_long.to_f64())
+                .abs()
+                .max((a.accel_lat - b.accel_lat.to_f64()).abs()),
+        ];
+        for (w, d) in worst.iter_mut().zip(d) {
+            *w = w.max(d);
+        }
+    }
+    worst
+}
+
+#[test]
+fn f32_and_fixed_point_evaluation_agree_with_f64() {
+    let t = planned();
+    let f32_diff = max_differences::<f32>(&t);
+    let fix_diff = max_differences::<cybercar::Fix>(&t);
+    println!("f32 {f32_diff:?}\nFix {fix_diff:?}");
+    // f32 (eps 6e-8). Time up to 140 s is rounded to 8e-6 s: at 0.43 m/s^2 peak acceleration
+    // that is 3.4e-6 m/s of speed, and at 1.8 m/s 1.5e-5 m of position; the quintic's Horner
+    // sums reach ~10 x the chord (up to 250 m), i.e. ~1.5e-5 m per rounding. Heading and
+    // curvature come from derivatives of size >= 3 m rounded likewise (~5e-6 rad, ~1e-5 1/m).
+    // Bounds: ten times these estimates.
+    let f32_bound = [2e-4, 5e-5, 5e-5, 1e-4, 1e-4];
+    // Q31.32 (resolution 2.3e-10) with CORDIC sin/cos/atan/sqrt good to ~1e-9 (scalar.rs):
+    // 100 roundings of 2.3e-10 deep is 2.3e-8; the bound is ten times that.
+    let fix_bound = [2e-7; 5];
+    for i in 0..5 {
+        assert!(
+            f32_diff[i] < f32_bound[i],
+            "f32 quantity {i}: {}",
+            f32_diff[i]
+        );
+        assert!(
+            fix_diff[i] < fix_bound[i],
+            "Fix quantity {i}: {}",
+            fix_diff[i]
+        );
+    }
+}

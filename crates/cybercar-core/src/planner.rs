@@ -456,3 +456,129 @@ mod owned {
         y
     }
 }
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    use super::*;
+    use crate::example::SOLEA_NUNES_2006;
+    use crate::reference::Pose;
+    use alloc::string::ToString;
+
+    fn p(x: f64, y: f64, theta: f64) -> Pose<f64> {
+        Pose::new(x, y, theta)
+    }
+
+    #[test]
+    fn each_bad_input_is_a_typed_error_naming_its_place() {
+        let cfg = PlannerConfig::default();
+        assert_eq!(
+            plan(&[p(0.0, 0.0, 0.0)], &cfg).unwrap_err(),
+            PlanError::TooFewWaypoints { count: 1 }
+        );
+        assert_eq!(
+            plan::<f64>(&[], &cfg).unwrap_err(),
+            PlanError::TooFewWaypoints { count: 0 }
+        );
+        let nan = [p(0.0, 0.0, 0.0), p(5.0, 0.0, 0.0), p(9.0, f64::NAN, 0.0)];
+        assert_eq!(
+            plan(&nan, &cfg).unwrap_err(),
+            PlanError::NonFinite { waypoint: 2 }
+        );
+        let inf = [p(0.0, 0.0, f64::INFINITY), p(5.0, 0.0, 0.0)];
+        assert_eq!(
+            plan(&inf, &cfg).unwrap_err(),
+            PlanError::NonFinite { waypoint: 0 }
+        );
+        let same = [p(0.0, 0.0, 0.0), p(5.0, 0.0, 0.0), p(5.0, 0.0, 1.0)];
+        let e = plan(&same, &cfg).unwrap_err();
+        assert_eq!(e, PlanError::CoincidentWaypoints { waypoint: 2 });
+        assert_eq!(e.to_string(), "waypoints 1 and 2 are at the same position");
+        // Straight ahead to a point behind, or a half turn on the spot: both need a cusp.
+        let back = [p(0.0, 0.0, 0.0), p(10.0, 0.0, 0.0), p(5.0, 0.0, 0.0)];
+        assert_eq!(
+            plan(&back, &cfg).unwrap_err(),
+            PlanError::HeadingReversal { segment: 1 }
+        );
+        let flip = [p(0.0, 0.0, 0.0), p(10.0, 0.0, core::f64::consts::PI)];
+        assert_eq!(
+            plan(&flip, &cfg).unwrap_err(),
+            PlanError::HeadingReversal { segment: 0 }
+        );
+        // A U-turn with room (8 m between the two legs) is joinable.
+        let uturn = [
+            p(0.0, 0.0, 0.0),
+            p(10.0, 0.0, 0.0),
+            p(10.0, 8.0, core::f64::consts::PI),
+        ];
+        assert!(plan(&uturn, &cfg).is_ok());
+    }
+
+    #[test]
+    fn bounded_iterations_end_in_a_typed_error() {
+        // Segment 0 of the example needs three lengthenings; allow one.
+        let cfg = PlannerConfig {
+            max_iterations: 1,
+            ..PlannerConfig::default()
+        };
+        assert_eq!(
+            plan(&SOLEA_NUNES_2006, &cfg).unwrap_err(),
+            PlanError::Uncomfortable { segment: 0 }
+        );
+    }
+
+    #[test]
+    fn config_is_validated_field_by_field() {
+        let bad = [
+            (
+                PlannerConfig {
+                    time_growth: 1.0,
+                    ..Default::default()
+                },
+                "time_growth",
+            ),
+            (
+                PlannerConfig {
+                    wheelbase: f64::NAN,
+                    ..Default::default()
+                },
+                "wheelbase",
+            ),
+            (
+                PlannerConfig {
+                    speed_decrease: 1.0,
+                    ..Default::default()
+                },
+                "speed_decrease",
+            ),
+            (
+                PlannerConfig {
+                    awx_nominal: -0.24,
+                    ..Default::default()
+                },
+                "awx_nominal",
+            ),
+        ];
+        for (cfg, field) in bad {
+            assert_eq!(cfg.validate(), Err(PlanError::InvalidConfig { field }));
+            assert_eq!(
+                plan(&SOLEA_NUNES_2006, &cfg).unwrap_err(),
+                PlanError::InvalidConfig { field }
+            );
+        }
+        assert_eq!(PlannerConfig::default().validate(), Ok(()));
+    }
+
+    #[test]
+    fn without_the_overall_target_table2_alone_runs() {
+        // Table 2 alone (no overall target): each segment still below 0.4, fewer lengthenings.
+        let cfg = PlannerConfig {
+            aw_total_target: f64::INFINITY,
+            ..PlannerConfig::default()
+        };
+        let alone = plan(&SOLEA_NUNES_2006, &cfg).unwrap();
+        let full = plan(&SOLEA_NUNES_2006, &PlannerConfig::default()).unwrap();
+        assert!(alone.segments().iter().all(|s| s.comfort.aw < 0.4));
+        assert!(alone.duration() < full.duration());
+        assert!(full.total_comfort().aw < 0.28);
+    }
+}

@@ -77,6 +77,8 @@ pub struct QuinticSegment<S> {
     cy: [S; 6],
     /// Arc length from u = 0 to u = i / ARC_PANELS, m.
     knot_s: [S; ARC_PANELS + 1],
+    /// du/ds = 1 / |dp/du| at u = i / ARC_PANELS, 1/m (0 at a cusp).
+    knot_du_ds: [S; ARC_PANELS + 1],
 }
 
 #[inline]
@@ -138,13 +140,22 @@ impl<S: Real> QuinticSegment<S> {
             cx,
             cy,
             knot_s: [S::zero(); ARC_PANELS + 1],
+            knot_du_ds: [S::zero(); ARC_PANELS + 1],
         };
         let step = S::one() / S::from_f64(ARC_PANELS as f64);
         let mut acc = S::zero();
-        for i in 0..ARC_PANELS {
+        for i in 0..=ARC_PANELS {
             let a = S::from_f64(i as f64) * step;
-            acc += gauss_legendre(a, a + step, |u| seg.speed(u));
-            seg.knot_s[i + 1] = acc;
+            let sp = seg.speed(a);
+            seg.knot_du_ds[i] = if sp > S::zero() {
+                S::one() / sp
+            } else {
+                S::zero()
+            };
+            if i < ARC_PANELS {
+                acc += gauss_legendre(a, a + step, |u| seg.speed(u));
+                seg.knot_s[i + 1] = acc;
+            }
         }
         seg
     }
@@ -200,11 +211,14 @@ impl<S: Real> QuinticSegment<S> {
         let cross = dx * ddy - dy * ddx;
         let zero = S::zero();
         let (curvature, dcurvature_du) = if speed > zero {
-            let s3 = sq * speed;
-            let k = cross / s3;
+            // One division: 1 / |p'|, then its powers.
+            let inv = S::one() / speed;
+            let inv2 = inv * inv;
+            let inv3 = inv2 * inv;
+            let k = cross * inv3;
             // d/du [cross / |p'|^3] = (x'y''' - y'x''') / |p'|^3 - 3 cross (p'.p'') / |p'|^5.
             let dot = dx * ddx + dy * ddy;
-            let dk = (dx * dddy - dy * dddx) / s3 - S::from_f64(3.0) * k * dot / sq;
+            let dk = (dx * dddy - dy * dddx) * inv3 - S::from_f64(3.0) * k * dot * inv2;
             (k, dk)
         } else {
             (zero, zero)
@@ -247,7 +261,15 @@ impl<S: Real> QuinticSegment<S> {
         let n = S::from_f64(ARC_PANELS as f64);
         let (mut lo, mut hi) = (S::from_f64(i as f64) / n, S::from_f64((i + 1) as f64) / n);
         let (s_lo, s_hi) = (self.knot_s[i], self.knot_s[i + 1]);
-        let mut u = hermite_guess(lo, hi, s_lo, s_hi, self.speed(lo), self.speed(hi), s);
+        let mut u = hermite_guess(
+            lo,
+            hi,
+            s_lo,
+            s_hi,
+            self.knot_du_ds[i],
+            self.knot_du_ds[i + 1],
+            s,
+        );
         let u_base = lo;
         // Stop once s(u) is within 1e-12 m (f64 gets there in one or two steps; f32 and fixed
         // point run the bounded iterations and stay inside the bracket).
@@ -287,24 +309,30 @@ impl<S: Real> QuinticSegment<S> {
             hi,
             self.knot_s[i],
             self.knot_s[i + 1],
-            self.speed(lo),
-            self.speed(hi),
+            self.knot_du_ds[i],
+            self.knot_du_ds[i + 1],
             s,
         )
     }
 
     /// The panel i with knot_s[i] <= s <= knot_s[i + 1] (binary search over the knots).
     fn panel_of(&self, s: S) -> usize {
-        let (mut lo, mut hi) = (0usize, ARC_PANELS);
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if self.knot_s[mid] <= s {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        // Arc length grows nearly in proportion to u (ds/du stays within a small factor of the
+        // chord), so the proportional guess is at most a few panels off: walk from there.
+        let len = self.length().to_f64();
+        let guess = if len > 0.0 {
+            (s.to_f64() / len * ARC_PANELS as f64) as usize
+        } else {
+            0
+        };
+        let mut i = guess.min(ARC_PANELS - 1);
+        while i > 0 && self.knot_s[i] > s {
+            i -= 1;
         }
-        lo
+        while i + 1 < ARC_PANELS && self.knot_s[i + 1] < s {
+            i += 1;
+        }
+        i
     }
 
     /// Maximum of |curvature| over u in [0, 1], 1/m: a scan of 64 points refined by golden
@@ -371,10 +399,15 @@ impl<S: Real> QuinticSegment<S> {
         for (o, a) in knot_s.iter_mut().zip(&self.knot_s) {
             *o = T::from_f64(a.to_f64());
         }
+        let mut knot_du_ds = [T::zero(); ARC_PANELS + 1];
+        for (o, a) in knot_du_ds.iter_mut().zip(&self.knot_du_ds) {
+            *o = T::from_f64(a.to_f64());
+        }
         QuinticSegment {
             cx: c(&self.cx),
             cy: c(&self.cy),
             knot_s,
+            knot_du_ds,
         }
     }
 
@@ -407,16 +440,14 @@ fn knot_index<S: Real>(scaled: S) -> usize {
     }
 }
 
-/// Cubic Hermite interpolation of u(s) on [s0, s1] from u and du/ds = 1 / speed at both ends.
+/// Cubic Hermite interpolation of u(s) on [s0, s1] from u and du/ds (`m0`, `m1`) at both ends.
 #[inline]
-fn hermite_guess<S: Real>(u0: S, u1: S, s0: S, s1: S, sp0: S, sp1: S, s: S) -> S {
+fn hermite_guess<S: Real>(u0: S, u1: S, s0: S, s1: S, m0: S, m1: S, s: S) -> S {
     let h = s1 - s0;
     if h <= S::zero() {
         return u0;
     }
     let zero = S::zero();
-    let m0 = if sp0 > zero { S::one() / sp0 } else { zero };
-    let m1 = if sp1 > zero { S::one() / sp1 } else { zero };
     let t = ((s - s0) / h).clamp(zero, S::one());
     let t2 = t * t;
     let t3 = t2 * t;

@@ -1,0 +1,116 @@
+//! Seeded property tests of the planner over random feasible waypoint sets.
+//!
+//! "Feasible" here: 2 to 9 waypoints, chords of 3 to 25 m, each heading change at most 90 deg
+//! with the chord pointing roughly along the mean of the two headings (as a driven path would).
+//! On failure proptest prints the (shrunk) failing waypoint set.
+use cybercar::planner::{plan, PlannerConfig};
+use cybercar::Pose;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+/// One leg: chord length m, heading change rad, chord direction offset rad.
+fn legs() -> impl Strategy<Value = Vec<(f64, f64, f64)>> {
+    prop::collection::vec(
+        (
+            3.0..25.0f64,
+            -std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2,
+            -0.2..0.2f64,
+        ),
+        1..9,
+    )
+}
+
+fn waypoints(start_heading: f64, legs: &[(f64, f64, f64)]) -> Vec<Pose<f64>> {
+    let mut w = vec![Pose::new(0.0, 0.0, start_heading)];
+    for &(len, turn, skew) in legs {
+        let last = *w.last().unwrap();
+        let dir = last.theta + 0.5 * turn + skew;
+        w.push(Pose::new(
+            last.x + len * dir.cos(),
+            last.y + len * dir.sin(),
+            cybercar::wrap_angle(last.theta + turn),
+        ));
+    }
+    w
+}
+
+fn runner() -> TestRunner {
+    let config = Config {
+        cases: 128,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    // A fixed seed: the same sets on every run.
+    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]))
+}
+
+#[test]
+fn random_feasible_sets_plan_comfortably_g2_and_finite() {
+    runner()
+        .run(&(-3.0..3.0f64, legs()), |(h0, legs)| {
+            let w = waypoints(h0, &legs);
+            let t = plan(&w, &PlannerConfig::default())
+                .map_err(|e| TestCaseError::fail(format!("{e} for {w:?}")))?;
+            for (k, seg) in t.segments().iter().enumerate() {
+                prop_assert!(seg.comfort.aw < 0.4, "aw_{k} = {}", seg.comfort.aw);
+                prop_assert!(seg.profile.min_speed() >= 0.0, "v < 0 on segment {k}");
+            }
+            prop_assert!(
+                t.total_comfort().aw < 0.315,
+                "total {}",
+                t.total_comfort().aw
+            );
+            // G2 at every join (rounding of quintic sums of size ~100: 1e-9).
+            for (k, pair) in t.path().segments().windows(2).enumerate() {
+                let (a, b) = (pair[0].curve.eval(1.0), pair[1].curve.eval(0.0));
+                prop_assert!(
+                    (a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9,
+                    "join {k}"
+                );
+                prop_assert!(cybercar::wrap_angle(a.theta - b.theta).abs() < 1e-9);
+                prop_assert!((a.curvature - b.curvature).abs() < 1e-9);
+            }
+            // Dense samples: finite, v >= 0, peaks within 0.6 m/s^2.
+            for s in t.samples(0.01) {
+                let all = [s.pose.x, s.pose.y, s.pose.theta, s.s, s.v, s.w, s.curvature];
+                let more = [s.accel_long, s.accel_lat, s.w_dot, s.steering];
+                prop_assert!(
+                    all.iter().chain(&more).all(|x| x.is_finite()),
+                    "NaN at {}",
+                    s.t
+                );
+                prop_assert!(s.v >= 0.0);
+                prop_assert!(
+                    s.accel_long.abs() <= 0.6,
+                    "long {} at {}",
+                    s.accel_long,
+                    s.t
+                );
+                prop_assert!(s.accel_lat.abs() <= 0.6, "lat {} at {}", s.accel_lat, s.t);
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+#[test]
+fn any_input_gives_a_plan_or_a_typed_error_never_a_panic() {
+    let coord = prop_oneof![
+        8 => -50.0..50.0f64,
+        1 => Just(f64::NAN),
+        1 => Just(0.0),
+    ];
+    let wp = (coord.clone(), coord, -7.0..7.0f64).prop_map(|(x, y, t)| Pose::new(x, y, t));
+    runner()
+        .run(&prop::collection::vec(wp, 0..6), |w| {
+            match plan(&w, &PlannerConfig::default()) {
+                Ok(t) => {
+                    let s = t.sample(0.5 * t.duration());
+                    prop_assert!(s.pose.x.is_finite() && s.v >= 0.0);
+                }
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+            Ok(())
+        })
+        .unwrap();
+}
