@@ -1,5 +1,8 @@
 //! Planner benchmarks: planning the paper's 16-waypoint path (target < 1 ms), one reference
 //! sample (target < 100 ns) and one closest-point update of the path tracker.
+// criterion_group! generates an undocumented pub fn.
+#![allow(missing_docs)]
+
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use cybercar::example::SOLEA_NUNES_2006;
 use cybercar::path::ClosestPointTracker;
