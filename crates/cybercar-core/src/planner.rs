@@ -10,23 +10,36 @@
 //!    factor `speed_decrease` and rebuild; (d) compute aw_k (Eq. 3); (e) while aw_k >= 0.4 m/s^2
 //!    (or a peak acceleration exceeds `accel_peak_max`) lengthen t_k by 10 % and rebuild. At most
 //!    `max_iterations` lengthenings per segment, then [`PlanError::Uncomfortable`].
+//! 5. (A step beyond Table 2.) Once every aw_k < 0.4, if the overall aw of the whole
+//!    trajectory is at or above `aw_total_target` (default 0.28 m/s^2), lengthen by 10 % the
+//!    segment with the largest integral of squared acceleration, re-derive the waypoint speeds
+//!    for the new times and run step 4 again; repeat until the total is below the target.
+//!    Table 2 alone stops at aw_k < 0.4 per segment, which on the paper's path leaves the total
+//!    at 0.3035 (in 134 s): too close to ISO 2631-1's 0.315 once tracking adds its share (the
+//!    paper: 0.2737 planned, 0.2904 tracked). With the step the paper's path plans to 0.274 in
+//!    138 s (paper: 0.2737 in 145 s).
 //!
 //! # Waypoint speeds (Table 2 leaves this open; this is the project's design)
-//! Eq. 4, v_{i+1} = v_i +- awx t_k, read as a rule applied forward from rest would keep speeding up
-//! on every segment and drive a fast straight into a tight turn. Here the speed at an interior
-//! waypoint is the smallest of
-//! - the average speeds s_k / t_k of the two segments it joins (with t_k from Eq. 5 the average
-//!   speed is sqrt(awx s_k / 2): short turn segments are slow, long straights fast, and the
-//!   join takes the slower, so a straight brakes down to the turn's speed before the turn);
-//! - sqrt(`lateral_design` / kmax) for the largest |curvature| kmax of either segment, so a
-//!   turn is never entered faster than its sharpest point allows;
+//! Eq. 4, v_{i+1} = v_i +- awx t_k, read as a rule applied forward from rest would keep speeding
+//! up on every segment and drive a fast straight into a tight turn. Instead, for the current
+//! times t_k:
+//! 1. the interior waypoint speeds are those that minimise the integral of (dv/dt)^2 over the
+//!    whole trajectory (each segment's least-acceleration profile of [`SpeedProfile::new`] makes
+//!    its integral a quadratic form in its two end speeds, so the optimum solves one tridiagonal
+//!    linear system), at rest at the first and the last waypoint. A long straight between two
+//!    turns thus keeps its speed up and slows down before the turn, without stops;
+//! 2. each is capped by sqrt(`lateral_design` / kmax) for the largest |curvature| kmax of either
+//!    segment it joins, so a turn is never entered faster than its sharpest point allows;
+//! 3. Eq. 4 is applied as a bound in a forward pass (v_{i+1} <= v_i + awx t_k, from rest at the
+//!    start) and a backward pass (v_i <= v_{i+1} + awx t_k, to rest at the end), so no segment
+//!    must change speed by more than awx t_k.
 //!
-//! and then Eq. 4 is applied as a bound in a forward pass (v_{i+1} <= v_i + awx t_k, from rest at
-//! the start) and a backward pass (v_i <= v_{i+1} + awx t_k, to rest at the end), so no segment
-//! must change speed by more than awx t_k. Speeds only ever go down after that: step (b1) lowers
-//! v_{k+1}; when v_{k+1} cannot go lower (the last waypoint, or already 0) it lowers v_k instead
-//! and revisits segment k - 1, which its new end speed may have changed. Times only ever grow,
-//! so every t_k the loop did not lengthen is exactly Eq. 5's.
+//! In step 4 speeds only go down: (b1) lowers v_{k+1}; when v_{k+1} cannot go lower (the last
+//! waypoint, or already 0) it lowers v_k instead and revisits segment k - 1, whose end speed it
+//! changed. Times only ever grow, so every t_k the loop did not lengthen is exactly Eq. 5's.
+//!
+//! [`Path::through`]: crate::path::Path::through
+//! [`SpeedProfile::new`]: crate::profile::SpeedProfile::new
 
 use core::fmt;
 

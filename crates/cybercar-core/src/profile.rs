@@ -3,7 +3,7 @@
 //! Piece j (j = 0..4) runs for tau in [0, h], h = T / 5, with
 //! v_j(tau) = a1j + 2 a2j tau + 3 a3j tau^2 and s_j(tau) = a0j + a1j tau + a2j tau^2 + a3j tau^3.
 //!
-//! # Design (the paper's coefficient reference [3] is not reproduced)
+//! # Design (the paper's coefficient reference \[3\] is not reproduced)
 //! The five pieces have equal duration h. The acceleration dv/dt is then continuous and piecewise
 //! linear with knot values 0 = a_0, a_1, ..., a_4, a_5 = 0 (zero at both ends, so segments join
 //! C1 whatever their end speeds, and the vehicle leaves and reaches rest smoothly). The end speeds

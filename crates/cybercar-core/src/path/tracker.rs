@@ -256,6 +256,36 @@ mod tests {
     }
 
     #[test]
+    fn agrees_with_a_brute_force_search_on_the_paper_path() {
+        let path = Path::through(&crate::example::SOLEA_NUNES_2006).unwrap();
+        // Brute force: the path every 1 cm.
+        let dense: std::vec::Vec<PathPoint<f64>> = path.points(0.01).collect();
+        let mut t = ClosestPointTracker::new(&path);
+        let mut s = 0.0;
+        let mut i = 0u32;
+        while s < path.length() {
+            let p = path.point_at(s);
+            // Offsets up to 0.6 m either side, changing every step (a wobbling vehicle).
+            let off = 0.6 * libm::sin(0.37 * f64::from(i));
+            let (sn, cs) = p.pose.theta.sin_cos();
+            let (x, y) = (p.pose.x - off * sn, p.pose.y + off * cs);
+            let got = t.update(x, y);
+            let d_got = libm::hypot(got.pose.x - x, got.pose.y - y);
+            let (d_best, s_best) = dense
+                .iter()
+                .map(|q| (libm::hypot(q.pose.x - x, q.pose.y - y), q.s))
+                .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+            // The tracker's point is a true minimum: never farther than the best 1 cm sample,
+            // and on the same stretch of path (within the sampling step plus the flat bottom
+            // of the distance function, 0.1 m).
+            assert!(d_got <= d_best + 1e-9, "s {s}: {d_got} vs {d_best}");
+            assert!((got.s - s_best).abs() < 0.1, "s {s}: {} vs {s_best}", got.s);
+            s += 0.2;
+            i += 1;
+        }
+    }
+
+    #[test]
     fn clamps_at_the_ends_and_relocates() {
         let path = l_path();
         let mut t = ClosestPointTracker::new(&path);
