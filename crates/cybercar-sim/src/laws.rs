@@ -1,11 +1,18 @@
 //! The adapter between a scenario's controller section and the core's control laws.
 
+use cybercar_core::control::{
+    control_point, CarLimits, PathFollowingConfig, PathFollowingInput, PathFollowingSmc,
+    ReachingGains, ReachingLaw, Switching, TrackingConfig, TrackingInput, TrackingSmc,
+};
+use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::{Pose, RefSample};
 
 use crate::error::SimError;
 use crate::plan::Plan;
 use crate::plants::agv::{AgvConfig, AgvMeasurement, AgvModel};
-use crate::scenario::{AgvReferenceSpec, CarSpec, ControllerKind, Scenario};
+use crate::scenario::{
+    AgvReferenceSpec, CarSpec, ControllerKind, ControllerSpec, Scenario, SwitchingSpec,
+};
 
 /// Number of logged controller terms.
 pub const TERMS: usize = 8;
@@ -50,30 +57,213 @@ pub struct CarLawOutput {
     pub terms: [f64; TERMS],
 }
 
+/// `/controller` fields of the tracking SMC.
+pub const TRACKING_FIELDS: &[&str] = &[
+    "s1",
+    "s2",
+    "accel_equivalent",
+    "accel_switching",
+    "turn_rate_equivalent",
+    "turn_rate_switching",
+    "steering_feedforward",
+    "law_weight",
+];
+
+/// `/controller` fields of the path-following SMC.
+pub const PATH_FOLLOWING_FIELDS: &[&str] = &[
+    "s",
+    "law_equivalent",
+    "law_switching",
+    "steering_rate",
+    "steering_feedforward",
+    "law_weight",
+    "ye_control_point",
+    "theta_e",
+];
+
+/// The core's switching function for a scenario's choice.
+pub fn switching(spec: &ControllerSpec) -> Switching {
+    match spec.switching {
+        SwitchingSpec::Sign => Switching::Sign,
+        SwitchingSpec::Saturation => Switching::Saturation {
+            threshold: spec.threshold,
+        },
+        SwitchingSpec::BoundaryLayer => Switching::BoundaryLayer {
+            width: spec.threshold,
+        },
+    }
+}
+
+/// The core's car limits for the scenario's car: the steering limit is the actuator's.
+fn car_limits(car: &CarSpec) -> CarLimits {
+    CarLimits {
+        steering_max: car.steering_limit_rad,
+        speed_max: car.speed_limit_m_s,
+        ..CarLimits::default()
+    }
+}
+
+/// The core tracking SMC configured from a scenario's controller section (also the cascade's outer
+/// loop, with a virtual wheelbase).
+pub fn tracking_config(spec: &ControllerSpec, wheelbase: f64, limits: CarLimits) -> TrackingConfig {
+    let sw = switching(spec);
+    TrackingConfig {
+        wheelbase,
+        k0: spec.k0,
+        k1: spec.k1,
+        k2: spec.k2,
+        reaching: ReachingLaw::ConstantPlusProportional,
+        gains1: ReachingGains {
+            q: spec.q1,
+            p: spec.p1,
+        },
+        gains2: ReachingGains {
+            q: spec.q2,
+            p: spec.p2,
+        },
+        reaching_switch: sw,
+        surface_switch: sw,
+        limits,
+    }
+}
+
 /// A car law.
 #[derive(Debug)]
 pub enum CarLaw<'p> {
-    /// Placeholder until the core controllers land.
-    Pending(std::marker::PhantomData<&'p ()>),
+    /// Solea & Nunes trajectory tracking.
+    Tracking(TrackingSmc<f64>),
+    /// Solea & Nunes path following, with its own closest-point tracker of the control point.
+    PathFollowing {
+        /// The law.
+        smc: PathFollowingSmc<f64>,
+        /// Closest point of the control point.
+        tracker: ClosestPointTracker<'p, f64>,
+        /// Look-ahead L_h, m.
+        look_ahead: f64,
+    },
 }
 
 impl<'p> CarLaw<'p> {
     /// Builds the law of `sc.controller` for the car.
-    pub fn new(sc: &Scenario, _car: &CarSpec, _plan: &'p Plan) -> Result<Self, SimError> {
-        let _ = sc.controller.kind == ControllerKind::TrackingSmc;
-        Err(SimError::Controller(
-            "the core controllers have not landed yet".into(),
-        ))
+    pub fn new(sc: &Scenario, car: &CarSpec, plan: &'p Plan) -> Result<Self, SimError> {
+        let spec = &sc.controller;
+        let err = |e: cybercar_core::control::ConfigError| SimError::Controller(e.to_string());
+        match spec.kind {
+            ControllerKind::TrackingSmc => {
+                let cfg = tracking_config(spec, car.wheelbase_m, car_limits(car));
+                Ok(CarLaw::Tracking(TrackingSmc::new(&cfg).map_err(err)?))
+            }
+            ControllerKind::PathFollowingSmc => {
+                let sw = switching(spec);
+                let cfg = PathFollowingConfig {
+                    wheelbase: car.wheelbase_m,
+                    look_ahead: spec.look_ahead_m,
+                    k0: spec.k0,
+                    k: spec.k2,
+                    gains: ReachingGains {
+                        q: spec.q2,
+                        p: spec.p2,
+                    },
+                    reaching_switch: sw,
+                    surface_switch: sw,
+                    limits: car_limits(car),
+                    ..PathFollowingConfig::default()
+                };
+                let smc = PathFollowingSmc::new(&cfg).map_err(err)?;
+                let mut tracker = plan.tracker();
+                let start = sc
+                    .initial_pose
+                    .map(|p| Pose::new(p.x, p.y, p.theta))
+                    .unwrap_or_else(|| plan.sample(0.0).pose);
+                let cp = control_point(&start, spec.look_ahead_m);
+                tracker.relocate(cp.x, cp.y);
+                Ok(CarLaw::PathFollowing {
+                    smc,
+                    tracker,
+                    look_ahead: spec.look_ahead_m,
+                })
+            }
+            ControllerKind::PolarSmc => Err(SimError::Controller(
+                "the polar-coordinate SMC has not landed in the core yet".into(),
+            )),
+            k => Err(SimError::invalid(
+                "controller.kind",
+                format!("{k:?} is not a car law"),
+            )),
+        }
     }
 
     /// Names of the logged terms.
     pub fn fields(&self) -> &'static [&'static str] {
-        &["a", "b", "c", "d", "e", "f", "g", "h"]
+        match self {
+            CarLaw::Tracking(_) => TRACKING_FIELDS,
+            CarLaw::PathFollowing { .. } => PATH_FOLLOWING_FIELDS,
+        }
     }
 
-    /// One step.
-    pub fn step(&mut self, _input: &CarLawInput) -> CarLawOutput {
-        CarLawOutput::default()
+    /// One step. Allocation-free.
+    #[inline]
+    pub fn step(&mut self, i: &CarLawInput) -> CarLawOutput {
+        match self {
+            CarLaw::Tracking(smc) => {
+                let o = smc.step(
+                    &TrackingInput {
+                        reference: i.reference,
+                        pose: i.pose,
+                        speed: i.speed,
+                        steering: i.steering,
+                    },
+                    i.dt,
+                );
+                CarLawOutput {
+                    steering: o.steering,
+                    speed: o.speed,
+                    terms: [
+                        o.s1,
+                        o.s2,
+                        o.accel_equivalent,
+                        o.accel_switching,
+                        o.turn_rate_equivalent,
+                        o.turn_rate_switching,
+                        o.steering_feedforward,
+                        o.law_weight,
+                    ],
+                }
+            }
+            CarLaw::PathFollowing {
+                smc,
+                tracker,
+                look_ahead,
+            } => {
+                let cp = control_point(&i.pose, *look_ahead);
+                let point = tracker.update(cp.x, cp.y);
+                let o = smc.step(
+                    &PathFollowingInput {
+                        point,
+                        pose: i.pose,
+                        speed: i.speed,
+                        steering: i.steering,
+                        accel: i.reference.accel_long,
+                    },
+                    i.dt,
+                );
+                CarLawOutput {
+                    steering: o.steering,
+                    // Path following steers only: the speed command is the planned speed.
+                    speed: i.reference.v,
+                    terms: [
+                        o.s,
+                        o.law_equivalent,
+                        o.law_switching,
+                        o.steering_rate,
+                        o.steering_feedforward,
+                        o.law_weight,
+                        o.error.y,
+                        o.error.theta,
+                    ],
+                }
+            }
+        }
     }
 }
 

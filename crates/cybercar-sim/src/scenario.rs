@@ -218,7 +218,8 @@ pub struct ControllerSpec {
     /// q2 of the reaching law (paper 1).
     #[serde(default = "d_one")]
     pub q2: f64,
-    /// Switching function (paper: saturation at +-0.5).
+    /// Switching function replacing sgn in the reaching laws and in s2 (paper: "saturation with
+    /// +-0.5 thresholds", read as the boundary layer sat(s / 0.5), as the core's `Switching::PAPER`).
     #[serde(default = "d_switching")]
     pub switching: SwitchingSpec,
     /// Threshold of the switching function (paper 0.5).
@@ -260,7 +261,7 @@ fn d_half() -> f64 {
     0.5
 }
 fn d_switching() -> SwitchingSpec {
-    SwitchingSpec::Saturation
+    SwitchingSpec::BoundaryLayer
 }
 fn d_agv_d() -> [f64; 2] {
     [20.0, 20.0]

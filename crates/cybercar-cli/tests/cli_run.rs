@@ -1,0 +1,106 @@
+//! End-to-end runs of the real `cybercar` binary: run, list, table4 and their errors.
+
+use std::process::Command;
+
+fn cybercar(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cybercar"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("cybercar-cli-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn list_names_every_builtin() {
+    let (code, out, _) = cybercar(&["list"]);
+    assert_eq!(code, 0);
+    for name in [
+        "solea-a", "solea-b", "solea-c", "solea-d", "solea-e", "solea-f", "solea-g", "soysal-fig5",
+        "soysal-fig6", "soysal-fig7", "soysal-fig8", "agv-cascade",
+    ] {
+        assert!(out.lines().any(|l| l.starts_with(name)), "{name} missing from:\n{out}");
+    }
+}
+
+#[test]
+fn run_json_is_one_object_with_every_metric_key() {
+    let (code, out, err) = cybercar(&["run", "soysal-fig5", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["scenario"], "soysal-fig5");
+    let m = v["metrics"].as_object().unwrap();
+    for k in cybercar_sim::metrics::TABLE4_KEYS
+        .iter()
+        .chain(cybercar_sim::metrics::EXTRA_KEYS.iter())
+    {
+        assert!(m.contains_key(*k), "missing {k}");
+    }
+    // Table 4's rows do not apply to Soysal's velocity / direction experiment: null.
+    assert!(m["max_lateral_error_m"].is_null());
+    assert!(m["rms_velocity_error_m_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn seed_changes_noise_and_repeats_exactly() {
+    let a = cybercar(&["run", "solea-c", "--json", "--seed", "5"]);
+    let b = cybercar(&["run", "solea-c", "--json", "--seed", "5"]);
+    let c = cybercar(&["run", "solea-c", "--json", "--seed", "6"]);
+    assert_eq!(a.0, 0, "{}", a.2);
+    assert_eq!(a.1, b.1, "same seed, same output");
+    assert_ne!(a.1, c.1, "another seed, other noise");
+}
+
+#[test]
+fn table_output_is_aligned() {
+    let (code, out, err) = cybercar(&["run", "soysal-fig6"]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<&str> = out.lines().skip(1).collect();
+    assert!(rows.len() >= 20);
+    // Values are right-aligned in one column: every row has the same length.
+    let len = rows[0].len();
+    assert!(rows.iter().all(|r| r.len() == len), "{out}");
+}
+
+#[test]
+fn malformed_file_names_field_and_line_and_exits_2() {
+    let p = temp_file(
+        "bad.toml",
+        "name = \"bad\"\n[agv]\nmass_kg = 17.0\nwheel_radious_m = 0.1\n[controller]\nkind = \"cmsmc\"\n",
+    );
+    let (code, out, err) = cybercar(&["run", p.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty(), "no partial output: {out}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains("wheel_radious_m") && err.contains("line 4"), "{err}");
+}
+
+#[test]
+fn invalid_value_names_the_field() {
+    let p = temp_file(
+        "neg.toml",
+        "name = \"neg\"\nperiod_s = -0.01\n[agv]\n[controller]\nkind = \"cmsmc\"\n[reference]\nvelocity = { kind = \"constant\", offset = 0.3 }\ndirection = { kind = \"constant\" }\n",
+    );
+    let (code, _, err) = cybercar(&["run", p.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("period_s"), "{err}");
+}
+
+#[test]
+fn unknown_scenario_exits_2() {
+    let (code, out, err) = cybercar(&["run", "no-such-scenario"]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert!(err.contains("no-such-scenario") && err.starts_with("error:"), "{err}");
+}

@@ -1,0 +1,73 @@
+//! Table 4 of Solea & Nunes: the paper's claims about cases A-G, checked on the simulated runs.
+use std::collections::BTreeMap;
+use std::sync::OnceLock;
+
+use cybercar::sim::runner;
+use cybercar::sim::table4::{run_cases, Metrics};
+use cybercar::sim::Scenario;
+
+/// Cases A-G, run once (in parallel threads) for every test of this file.
+fn cases() -> &'static BTreeMap<String, Metrics> {
+    static CASES: OnceLock<BTreeMap<String, Metrics>> = OnceLock::new();
+    CASES.get_or_init(|| run_cases(None).expect("every case runs"))
+}
+
+fn metric(case: &str, key: &str) -> f64 {
+    cases()[case][key].unwrap_or_else(|| panic!("{case}: {key} is null"))
+}
+
+#[test]
+fn a_to_f_are_comfortable() {
+    for c in ["A", "B", "C", "D", "E", "F"] {
+        // The paper's claims: ISO 2631-1 "not uncomfortable" (< 0.315 m/s^2 overall) and both
+        // components under the 0.24 m/s^2 of Section 2.
+        let aw = metric(c, "overall_rms_accel_m_s2");
+        let lat = metric(c, "rms_lateral_accel_m_s2");
+        let lon = metric(c, "rms_longitudinal_accel_m_s2");
+        assert!(aw < 0.315, "{c}: overall r.m.s. {aw}");
+        assert!(lat < 0.24 && lon < 0.24, "{c}: lateral {lat}, longitudinal {lon}");
+    }
+}
+
+#[test]
+fn a_tracks_within_the_paper_bounds() {
+    assert!(metric("A", "max_lateral_error_m") <= 0.05);
+    assert!(metric("A", "max_angular_error_rad") <= 0.1);
+}
+
+#[test]
+fn b_recovers_the_initial_pose_error_within_25_s() {
+    // time_to_converge_s: from then on |x_e| and |y_e| stay below metrics.converge_position_m
+    // (0.05 m, the acceptance band).
+    let t = metric("B", "time_to_converge_s");
+    assert!(t <= 25.0, "B converges after {t} s");
+    // It did start 2 m off in x and y (the paper's xe = -2, ye = 2).
+    assert!(metric("B", "max_longitudinal_error_m") >= 1.99);
+    assert!(metric("B", "max_lateral_error_m") >= 1.99);
+}
+
+#[test]
+fn path_following_lateral_errors() {
+    for (c, bound) in [("D", 0.1), ("F", 0.1), ("C", 0.15), ("E", 0.15)] {
+        let e = metric(c, "max_lateral_error_m");
+        assert!(e <= bound, "{c}: max lateral error {e} > {bound}");
+    }
+    // Path following has no longitudinal error (Table 4's dashes): null.
+    for c in ["D", "E", "F"] {
+        assert_eq!(cases()[c]["max_longitudinal_error_m"], None);
+    }
+}
+
+#[test]
+fn same_seed_same_metrics_other_seed_other_metrics() {
+    let mut sc = Scenario::builtin("solea-c").unwrap();
+    sc.log_decimation = 1000;
+    let a = runner::run(&sc).unwrap().metrics;
+    let b = runner::run(&sc).unwrap().metrics;
+    // Bit for bit: compare the f64 bit patterns.
+    let bits = |m: &Metrics| m.values().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b));
+    sc.seed += 1;
+    let c = runner::run(&sc).unwrap().metrics;
+    assert_ne!(bits(&a), bits(&c));
+}
