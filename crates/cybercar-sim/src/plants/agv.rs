@@ -62,8 +62,14 @@ pub struct AgvConfig {
     pub mass_kg: f64,
     /// Motor torque limit of the drive, N m (1.0: the drive's peak-current limit, ~6x rated).
     pub torque_limit_nm: f64,
-    /// Encoder pulses per motor turn (paper: 500). Counted once per pulse (no x4 decoding).
+    /// Encoder pulses (lines) per motor turn (paper: 500).
     pub encoder_counts_per_turn: u32,
+    /// Edges counted per pulse: 1, 2 or 4 (quadrature x4 decoding, what encoder interface cards
+    /// do). Default 4: 2000 counts per motor turn.
+    pub encoder_decoding: u32,
+    /// Speed estimate window W in control periods: v = (count(k) - count(k - W)) / (W T), 1 to 64.
+    /// Default 1 (counts per period, as the paper's Eq. 28 differences per period).
+    pub speed_window: usize,
     /// Whether the controller sees encoder counts (true) or the exact state (false).
     pub quantise: bool,
 }
@@ -82,6 +88,8 @@ impl Default for AgvConfig {
             mass_kg: 17.0,
             torque_limit_nm: 1.0,
             encoder_counts_per_turn: 500,
+            encoder_decoding: 4,
+            speed_window: 1,
             quantise: true,
         }
     }
@@ -191,6 +199,9 @@ pub struct AgvMeasurement {
     pub phi: f64,
 }
 
+/// Longest speed-estimate window, control periods.
+pub const MAX_WINDOW: usize = 64;
+
 /// One motor and its wheel.
 #[derive(Clone, Copy, Debug, Default)]
 struct Motor {
@@ -198,8 +209,6 @@ struct Motor {
     angle: f64,
     /// Motor speed, rad/s.
     speed: f64,
-    /// Encoder count at the previous control instant.
-    last_count: i64,
 }
 
 /// The AGV plant.
@@ -217,24 +226,28 @@ pub struct Agv {
     phi0: f64,
     torque: (f64, f64),
     meas: AgvMeasurement,
+    /// Encoder counts (right, left) at the last control instants, newest at `head`.
+    counts: [(i64, i64); MAX_WINDOW + 1],
+    head: usize,
+    filled: usize,
 }
 
 impl Agv {
     /// An AGV for control period `period_s` split into `substeps` integration steps.
     pub fn new(cfg: AgvConfig, period_s: f64, substeps: usize) -> Result<Self, SimError> {
-        positive("vehicle.wheel_radius_m", cfg.wheel_radius_m)?;
-        positive("vehicle.track_m", cfg.track_m)?;
-        positive("vehicle.reduction_ratio", cfg.reduction_ratio)?;
-        positive("vehicle.motor_inertia_kg_m2", cfg.motor_inertia_kg_m2)?;
-        non_negative("vehicle.motor_viscous_nms", cfg.motor_viscous_nms)?;
-        non_negative("vehicle.wheel_inertia_kg_m2", cfg.wheel_inertia_kg_m2)?;
-        non_negative("vehicle.wheel_viscous_nms", cfg.wheel_viscous_nms)?;
-        non_negative("vehicle.coulomb_nm", cfg.coulomb_nm)?;
-        positive("vehicle.mass_kg", cfg.mass_kg)?;
-        positive("vehicle.torque_limit_nm", cfg.torque_limit_nm)?;
+        positive("agv.wheel_radius_m", cfg.wheel_radius_m)?;
+        positive("agv.track_m", cfg.track_m)?;
+        positive("agv.reduction_ratio", cfg.reduction_ratio)?;
+        positive("agv.motor_inertia_kg_m2", cfg.motor_inertia_kg_m2)?;
+        non_negative("agv.motor_viscous_nms", cfg.motor_viscous_nms)?;
+        non_negative("agv.wheel_inertia_kg_m2", cfg.wheel_inertia_kg_m2)?;
+        non_negative("agv.wheel_viscous_nms", cfg.wheel_viscous_nms)?;
+        non_negative("agv.coulomb_nm", cfg.coulomb_nm)?;
+        positive("agv.mass_kg", cfg.mass_kg)?;
+        positive("agv.torque_limit_nm", cfg.torque_limit_nm)?;
         if cfg.encoder_counts_per_turn == 0 {
             return Err(SimError::invalid(
-                "vehicle.encoder_counts_per_turn",
+                "agv.encoder_counts_per_turn",
                 "must be at least 1",
             ));
         }
@@ -254,6 +267,9 @@ impl Agv {
             phi0: 0.0,
             torque: (0.0, 0.0),
             meas: AgvMeasurement::default(),
+            counts: [(0, 0); MAX_WINDOW + 1],
+            head: 0,
+            filled: 0,
         })
     }
 
@@ -263,6 +279,9 @@ impl Agv {
         self.phi0 = pose.theta;
         self.right = Motor::default();
         self.left = Motor::default();
+        self.counts = [(0, 0); MAX_WINDOW + 1];
+        self.head = 0;
+        self.filled = 0;
         self.meas = AgvMeasurement {
             v: 0.0,
             phi_dot: 0.0,
@@ -325,15 +344,23 @@ impl Agv {
         let m = self.model;
         let (k_v, k_w) = (0.5 * m.r * m.n, m.r * m.n / m.l);
         if self.cfg.quantise {
-            // Speed from the encoder counts accumulated over one control period: Δcount * 2 pi / (N T).
-            let rad_per_count =
-                2.0 * std::f64::consts::PI / self.cfg.encoder_counts_per_turn as f64;
+            // Counts since the start; speed from the counts W periods ago:
+            // (count(k) - count(k - W)) * 2 pi / (N T W), N = pulses x decoding per motor turn.
+            let per_turn = (self.cfg.encoder_counts_per_turn * self.cfg.encoder_decoding) as f64;
+            let rad_per_count = 2.0 * std::f64::consts::PI / per_turn;
             let cr = (self.right.angle / rad_per_count).floor() as i64;
             let cl = (self.left.angle / rad_per_count).floor() as i64;
-            let dr = (cr - self.right.last_count) as f64 * rad_per_count / self.period;
-            let dl = (cl - self.left.last_count) as f64 * rad_per_count / self.period;
-            self.right.last_count = cr;
-            self.left.last_count = cl;
+            let len = MAX_WINDOW + 1;
+            self.head = (self.head + 1) % len;
+            self.counts[self.head] = (cr, cl);
+            self.filled = (self.filled + 1).min(MAX_WINDOW);
+            // Before W periods have passed, difference over what there is (from rest at count 0).
+            let w = self.cfg.speed_window.min(self.filled).max(1);
+            let old = (self.head + len - w) % len;
+            let span = w as f64 * self.period;
+            let (or, ol) = self.counts[old];
+            let dr = (cr - or) as f64 * rad_per_count / span;
+            let dl = (cl - ol) as f64 * rad_per_count / span;
             self.meas = AgvMeasurement {
                 v: k_v * (dr + dl),
                 phi_dot: k_w * (dr - dl),
@@ -419,11 +446,7 @@ fn motor_step(m: &AgvModel, mot: Motor, t: f64, h: f64) -> (Motor, f64) {
         }
     }
     (
-        Motor {
-            angle,
-            speed: w1,
-            last_count: mot.last_count,
-        },
+        Motor { angle, speed: w1 },
         w_half,
     )
 }
@@ -505,7 +528,7 @@ mod tests {
             agv.step(0.3, 0.3, (0.0, 0.0));
         }
         let m = *agv.model();
-        let quantum = 0.5 * m.r * m.n * 2.0 * std::f64::consts::PI / 500.0 / 1e-3;
+        let quantum = 0.5 * m.r * m.n * 2.0 * std::f64::consts::PI / 2000.0 / 1e-3;
         let v = agv.measurement().v;
         // The measured speed is an integer number of half-quanta (sum of two wheels' counts).
         let k = v / (0.5 * quantum);
