@@ -1,7 +1,7 @@
 //! The adapter between a scenario's controller section and the core's control laws.
 
 use cybercar_core::control::{
-    control_point, CarLimits, PathFollowingConfig, PathFollowingInput, PathFollowingSmc,
+    control_point, CarLimits, PathFollowingConfig, PolarConfig, PolarInput, PolarSmc, PathFollowingInput, PathFollowingSmc,
     ReachingGains, ReachingLaw, Switching, TrackingConfig, TrackingInput, TrackingSmc,
 };
 use cybercar_core::path::ClosestPointTracker;
@@ -67,6 +67,18 @@ pub const TRACKING_FIELDS: &[&str] = &[
     "turn_rate_switching",
     "steering_feedforward",
     "law_weight",
+];
+
+/// `/controller` fields of the polar SMC.
+pub const POLAR_FIELDS: &[&str] = &[
+    "s1",
+    "s2",
+    "rho_e",
+    "phi_e",
+    "accel_equivalent",
+    "accel_switching",
+    "turn_accel_equivalent",
+    "turn_accel_switching",
 ];
 
 /// `/controller` fields of the path-following SMC.
@@ -141,6 +153,8 @@ pub enum CarLaw<'p> {
         /// Look-ahead L_h, m.
         look_ahead: f64,
     },
+    /// The polar-coordinate baseline of Table 4 G.
+    Polar(PolarSmc<f64>),
 }
 
 impl<'p> CarLaw<'p> {
@@ -167,6 +181,7 @@ impl<'p> CarLaw<'p> {
                     reaching_switch: sw,
                     surface_switch: sw,
                     limits: car_limits(car),
+                    path_rotation: spec.path_rotation,
                     ..PathFollowingConfig::default()
                 };
                 let smc = PathFollowingSmc::new(&cfg).map_err(err)?;
@@ -183,9 +198,28 @@ impl<'p> CarLaw<'p> {
                     look_ahead: spec.look_ahead_m,
                 })
             }
-            ControllerKind::PolarSmc => Err(SimError::Controller(
-                "the polar-coordinate SMC has not landed in the core yet".into(),
-            )),
+            ControllerKind::PolarSmc => {
+                let sw = switching(spec);
+                let cfg = PolarConfig {
+                    wheelbase: car.wheelbase_m,
+                    pole: spec.pole,
+                    g1: spec.g1,
+                    g2: spec.g2,
+                    gains1: ReachingGains {
+                        q: spec.q1,
+                        p: spec.p1,
+                    },
+                    gains2: ReachingGains {
+                        q: spec.q2,
+                        p: spec.p2,
+                    },
+                    reaching_switch: sw,
+                    surface_switch: sw,
+                    limits: car_limits(car),
+                    ..PolarConfig::default()
+                };
+                Ok(CarLaw::Polar(PolarSmc::new(&cfg).map_err(err)?))
+            }
             k => Err(SimError::invalid(
                 "controller.kind",
                 format!("{k:?} is not a car law"),
@@ -198,6 +232,7 @@ impl<'p> CarLaw<'p> {
         match self {
             CarLaw::Tracking(_) => TRACKING_FIELDS,
             CarLaw::PathFollowing { .. } => PATH_FOLLOWING_FIELDS,
+            CarLaw::Polar(_) => POLAR_FIELDS,
         }
     }
 
@@ -227,6 +262,31 @@ impl<'p> CarLaw<'p> {
                         o.turn_rate_switching,
                         o.steering_feedforward,
                         o.law_weight,
+                    ],
+                }
+            }
+            CarLaw::Polar(smc) => {
+                let o = smc.step(
+                    &PolarInput {
+                        reference: i.reference,
+                        pose: i.pose,
+                        speed: i.speed,
+                        steering: i.steering,
+                    },
+                    i.dt,
+                );
+                CarLawOutput {
+                    steering: o.steering,
+                    speed: o.speed,
+                    terms: [
+                        o.s1,
+                        o.s2,
+                        o.rho_e,
+                        o.phi_e,
+                        o.accel_equivalent,
+                        o.accel_switching,
+                        o.turn_accel_equivalent,
+                        o.turn_accel_switching,
                     ],
                 }
             }

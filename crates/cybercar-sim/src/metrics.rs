@@ -6,7 +6,9 @@
 //! Definitions (all over the whole run unless said):
 //! - longitudinal / lateral / angular error: x_e, y_e, theta_e of Eq. 13 against the virtual car
 //!   (trajectory tracking), or y_e, theta_e of Eq. 29 against the closest path point (path following:
-//!   the longitudinal rows do not apply and are null, as Table 4's dashes).
+//!   the longitudinal rows do not apply and are null, as Table 4's dashes). With look-ahead (case
+//!   F) that is the control point's error, Eq. 31, as the paper reports it; the rear axle's
+//!   distance to the path is `max_rear_axle_lateral_error_m` (it cuts the 2 m turns).
 //! - lateral acceleration v * theta' and longitudinal dv/dt of the *real* vehicle; overall
 //!   aw = 1.4 sqrt(awx^2 + awy^2) (Eq. 3).
 //! - time to converge: from the start, the first instant after which the position errors stay inside
@@ -36,8 +38,9 @@ pub const TABLE4_KEYS: [&str; 11] = [
 ];
 
 /// The further keys every run reports (null where they do not apply).
-pub const EXTRA_KEYS: [&str; 12] = [
+pub const EXTRA_KEYS: [&str; 13] = [
     "time_to_converge_s",
+    "max_rear_axle_lateral_error_m",
     "peak_steering_command_rad",
     "peak_speed_command_m_s",
     "peak_torque_command_nm",
@@ -121,6 +124,8 @@ pub struct StepSample {
     pub velocity_error: Option<f64>,
     /// AGV direction error phi_r - phi, rad.
     pub direction_error: Option<f64>,
+    /// Path following: the rear axle's signed distance to the path, m.
+    pub ye_rear_axle: Option<f64>,
 }
 
 /// Accumulates the metrics step by step.
@@ -134,6 +139,7 @@ pub struct MetricsAccumulator {
     a_long: Stat,
     vel: Stat,
     dir: Stat,
+    rear: Stat,
     steer: Variation,
     speed: Variation,
     torque_r: Variation,
@@ -166,6 +172,7 @@ impl MetricsAccumulator {
             a_long: Stat::default(),
             vel: Stat::default(),
             dir: Stat::default(),
+            rear: Stat::default(),
             steer: Variation::default(),
             speed: Variation::default(),
             torque_r: Variation::default(),
@@ -203,6 +210,9 @@ impl MetricsAccumulator {
         }
         if let Some(a) = s.theta_e {
             self.ang.add(a);
+        }
+        if let Some(y) = s.ye_rear_axle {
+            self.rear.add(y);
         }
         if let Some(a) = s.accel_lat {
             self.a_lat.add(a);
@@ -251,7 +261,8 @@ impl MetricsAccumulator {
             v.used
                 .then(|| v.total / duration.unwrap_or(1.0).max(self.dt))
         };
-        let values: [(&str, Option<f64>); 23] = [
+        let values: [(&str, Option<f64>); 24] = [
+            ("max_rear_axle_lateral_error_m", self.rear.max()),
             ("max_longitudinal_error_m", self.lon.max()),
             ("rms_longitudinal_error_m", self.lon.rms()),
             ("max_lateral_error_m", self.lat.max()),

@@ -4,10 +4,25 @@
 //! neither at which rate nor to which input. A fresh sample every 1 ms step is nearly all filtered by
 //! the 5 Hz steering servo (output r.m.s. ~ sqrt(0.05 * 1e-3 * wn / (4 D)) = 0.024 rad) and, on the
 //! speed command, passes straight into dv/dt = (v_c - v) / tau (r.m.s. 0.22 / 0.25 = 0.9 m/s^2),
-//! which Table 4 column C (r.m.s. longitudinal acceleration 0.151, *below* case A) rules out. So a
-//! sample is held for `hold_s` (a zero-order-hold noise source, as a Simulink "Random Number" block
-//! with a sample time gives) and enters where `entry` says. The default, steering only with a
-//! 0.1 s hold, is the choice that reproduces column C's pattern (see the crate's Table 4 tests).
+//! which Table 4 column C (r.m.s. longitudinal acceleration 0.151, *below* case A) rules out: on the
+//! speed command the noise reaches dv/dt as n / tau for any hold time, so the speed entry breaks
+//! the comfort claims by construction. Hence a sample is held for `hold_s` (a zero-order-hold
+//! noise source, as a Simulink "Random Number" block with a sample time gives) and enters where
+//! `entry` says. Default: the steering command, held 0.01 s (a 100 Hz source). Measured on solea-c
+//! / solea-e (seed 1; r.m.s. lateral acceleration, overall r.m.s., max lateral error):
+//!
+//! | hold   | C: a_lat, aw, y_max         | E: a_lat, aw, y_max         |
+//! |--------|-----------------------------|-----------------------------|
+//! | 1 ms   | 0.1245, 0.2799, 0.0125      | 0.1229, 0.2697, 0.0124      |
+//! | 5 ms   | 0.1319, 0.2864, 0.0190      | 0.1301, 0.2762, 0.0185      |
+//! | 10 ms  | 0.1394, 0.2932, 0.0177      | 0.1376, 0.2832, 0.0179      |
+//! | 20 ms  | 0.1557, 0.3090, 0.0319      | 0.1539, 0.2992, 0.0294      |
+//! | 50 ms  | 0.1906, 0.3451, 0.0467      | 0.1892, 0.3366, 0.0459      |
+//!
+//! The paper's column C raises the lateral acceleration over A by 0.005 and E over D by 0.036; 10 ms
+//! sits between the two (+0.017, +0.016) and leaves both runs clearly under 0.315 for every seed
+//! tried (1-6: 0.2928-0.2954), where 20 ms is at 0.309. No hold reproduces C's lateral errors
+//! (0.063 m) together with its accelerations: our tracking rejects the noise better than the paper's.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -52,7 +67,7 @@ impl Default for NoiseConfig {
         NoiseConfig {
             mean: 0.0,
             variance: 0.0,
-            hold_s: 0.1,
+            hold_s: 0.01,
             entry: NoiseEntry::Steering,
             position_std_m: 0.0,
             heading_std_rad: 0.0,
@@ -179,14 +194,14 @@ mod tests {
     #[test]
     fn samples_are_held_and_have_the_paper_variance() {
         let v = run(3, 2_000_000);
-        // Held for 100 steps of 1 ms.
-        assert!(v[..100].iter().all(|s| *s == v[0]) && v[100] != v[0]);
-        let draws: Vec<f64> = v.iter().step_by(100).map(|s| s.0).collect();
+        // Held for 10 steps of 1 ms.
+        assert!(v[..10].iter().all(|s| *s == v[0]) && v[10] != v[0]);
+        let draws: Vec<f64> = v.iter().step_by(10).map(|s| s.0).collect();
         let n = draws.len() as f64;
         let mean = draws.iter().sum::<f64>() / n;
         let var = draws.iter().map(|d| (d - mean) * (d - mean)).sum::<f64>() / n;
-        // 20 000 draws: the sample variance's standard error is 0.05 sqrt(2/n) = 5e-4; allow 4 sigma.
-        assert!((var - 0.05).abs() < 2e-3, "variance {var}");
+        // 200 000 draws: the sample variance's standard error is 0.05 sqrt(2/n) = 1.6e-4; 4 sigma.
+        assert!((var - 0.05).abs() < 6.4e-4, "variance {var}");
         assert!(mean.abs() < 4.0 * (0.05f64 / n).sqrt(), "mean {mean}");
         assert!(
             v.iter().all(|s| s.1 == 0.0),

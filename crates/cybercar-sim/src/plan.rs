@@ -1,73 +1,74 @@
 //! The planned trajectory of a scenario (car and cascade): the adapter to the core planner.
 
+use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::RefSample;
+use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::trajectory::Trajectory;
+use cybercar_core::{Pose, RefSample};
 
 use crate::error::SimError;
+use crate::plants::bicycle::DEFAULT_WHEELBASE_M;
 use crate::scenario::Scenario;
 
-/// The corrected waypoints of Solea & Nunes Fig. 2 (x m, y m, theta rad), as in
-/// `reference/solea-nunes-2006.json`: d is (22, 18, pi/2) and l has heading 5 pi / 4.
-pub const SOLEA_WAYPOINTS: [[f64; 3]; 16] = {
-    const H: f64 = core::f64::consts::FRAC_PI_2;
-    const P: f64 = core::f64::consts::PI;
-    [
-        [3.0, 7.0, 0.0],
-        [20.0, 7.0, 0.0],
-        [22.0, 9.0, H],
-        [22.0, 18.0, H],
-        [24.0, 20.0, 0.0],
-        [38.0, 20.0, 0.0],
-        [40.0, 22.0, H],
-        [40.0, 31.2, H],
-        [42.0, 34.0, P / 8.0],
-        [47.0, 42.0, H],
-        [38.0, 51.0, P],
-        [30.0, 46.0, 5.0 * P / 4.0],
-        [27.2, 44.0, P],
-        [4.0, 44.0, P],
-        [2.0, 42.0, -H],
-        [2.0, 20.0, -H],
-    ]
-};
+/// Spacing of the logged planned-path polyline, m.
+pub const POLYLINE_STEP_M: f64 = 0.25;
 
 /// A planned trajectory with what the log needs.
 #[derive(Debug)]
 pub struct Plan {
+    trajectory: Trajectory<f64>,
     polyline: Vec<[f64; 2]>,
     waypoints: Vec<[f64; 3]>,
-    duration: f64,
 }
 
 impl Plan {
-    /// Plans the scenario's path (`None` for AGV scenarios driven by Soysal's references).
+    /// Plans the scenario's path with the core planner (default comfort settings, the car's
+    /// wheelbase for the reference steering angle; the cascade uses the default wheelbase as its
+    /// virtual one). `None` for AGV scenarios driven by Soysal's references.
     pub fn for_scenario(sc: &Scenario) -> Result<Option<Plan>, SimError> {
-        let Some(spec) = &sc.path else {
-            return Ok(None);
+        let Some(spec) = &sc.path else { return Ok(None) };
+        let poses: Vec<Pose<f64>> = match &spec.waypoints {
+            Some(w) => w.iter().map(|p| Pose::new(p[0], p[1], p[2])).collect(),
+            None => SOLEA_NUNES_2006.to_vec(),
         };
-        let waypoints = match (&spec.builtin, &spec.waypoints) {
-            (_, Some(w)) => w.clone(),
-            _ => SOLEA_WAYPOINTS.to_vec(),
+        let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
+        let cfg = PlannerConfig {
+            wheelbase,
+            ..PlannerConfig::default()
         };
-        let _ = waypoints;
-        Err(SimError::Planner(
-            "the trajectory planner has not landed yet".into(),
-        ))
+        let trajectory = plan(&poses, &cfg).map_err(|e| SimError::Planner(e.to_string()))?;
+        let polyline = trajectory
+            .path()
+            .points(POLYLINE_STEP_M)
+            .map(|p| [p.pose.x, p.pose.y])
+            .collect();
+        let waypoints = poses.iter().map(|p| [p.x, p.y, p.theta]).collect();
+        Ok(Some(Plan {
+            trajectory,
+            polyline,
+            waypoints,
+        }))
     }
 
-    /// The reference at time `t` s (held at the ends).
-    pub fn sample(&self, _t: f64) -> RefSample<f64> {
-        RefSample::default()
+    /// The reference at time `t` s (at rest at the ends).
+    #[inline]
+    pub fn sample(&self, t: f64) -> RefSample<f64> {
+        self.trajectory.sample(t)
     }
 
     /// Duration of the trajectory, s.
     pub fn duration(&self) -> f64 {
-        self.duration
+        self.trajectory.duration()
     }
 
-    /// A closest-point tracker on the path.
+    /// The planned trajectory.
+    pub fn trajectory(&self) -> &Trajectory<f64> {
+        &self.trajectory
+    }
+
+    /// A closest-point tracker on the path, at its start.
     pub fn tracker(&self) -> ClosestPointTracker<'_, f64> {
-        ClosestPointTracker::from_segments(&[])
+        ClosestPointTracker::new(self.trajectory.path())
     }
 
     /// The planned path as an x-y polyline, m.

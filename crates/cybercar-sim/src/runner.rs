@@ -9,6 +9,7 @@
 //! received), `/errors` (the metric errors, on the true state), `/controller` (the law's terms).
 //! Metrics are computed on the true state, at every control step, whatever the log decimation.
 
+use cybercar_core::control::control_point;
 use cybercar_core::{wrap_angle, Pose, RefSample};
 
 use crate::error::SimError;
@@ -95,7 +96,7 @@ const CAR_COMMAND: &[&str] = &[
     "speed_applied",
 ];
 const TRACKING_ERRORS: &[&str] = &["xe", "ye", "theta_e"];
-const PATH_ERRORS: &[&str] = &["ye", "theta_e"];
+const PATH_ERRORS: &[&str] = &["ye", "theta_e", "ye_rear_axle"];
 const AGV_REFERENCE: &[&str] = &["v", "phi_dot", "phi", "x", "y"];
 const AGV_STATE: &[&str] = &[
     "x",
@@ -125,8 +126,13 @@ enum Rig<'p> {
     Car {
         plant: Bicycle,
         law: CarLaw<'p>,
-        /// Metric projection onto the path (path following only), independent of the law's.
+        /// Metric projection of the control point onto the path (path following only),
+        /// independent of the law's own.
         tracker: Option<cybercar_core::path::ClosestPointTracker<'p, f64>>,
+        /// Metric projection of the rear axle (path following only).
+        rear: Option<cybercar_core::path::ClosestPointTracker<'p, f64>>,
+        /// Look-ahead of the control point, m.
+        look_ahead: f64,
     },
     Agv {
         plant: Agv,
@@ -191,7 +197,14 @@ impl<'p> Simulation<'p> {
             plant.reset(start_pose, r0.v, 0.0);
             let law = CarLaw::new(&sc, car, plan)?;
             let fields = law.fields();
+            let look_ahead = sc.controller.look_ahead_m;
+            let cp = control_point(&start_pose, look_ahead);
             let tracker = path_following.then(|| {
+                let mut t = plan.tracker();
+                t.relocate(cp.x, cp.y);
+                t
+            });
+            let rear = path_following.then(|| {
                 let mut t = plan.tracker();
                 t.relocate(start_pose.x, start_pose.y);
                 t
@@ -201,6 +214,8 @@ impl<'p> Simulation<'p> {
                     plant,
                     law,
                     tracker,
+                    rear,
+                    look_ahead,
                 },
                 ChannelBuf::new("/reference", CAR_REFERENCE, cap),
                 ChannelBuf::new("/state", CAR_STATE, cap),
@@ -280,6 +295,8 @@ impl<'p> Simulation<'p> {
                 plant,
                 law,
                 tracker,
+                rear,
+                look_ahead,
             } => {
                 let plan = match self.plan {
                     Some(p) => p,
@@ -304,11 +321,19 @@ impl<'p> Simulation<'p> {
                     .saturate(out.steering + ns, out.speed + nv);
                 let a_long = plant.actuators().acceleration(va);
                 let a_lat = v * plant.yaw_rate();
-                // Metric errors on the true pose.
+                // Metric errors on the true pose: Eq. 13 against the virtual car (tracking), or
+                // Eq. 29 / 31 at the control point against its closest path point (path following,
+                // as Table 4 reports them), plus the rear axle's distance to the path.
+                let mut ye_rear = None;
                 let (xe, ye, the) = match tracker {
                     Some(tr) => {
-                        let p = tr.update(pose.x, pose.y);
+                        let cp = control_point(&pose, *look_ahead);
+                        let p = tr.update(cp.x, cp.y);
                         let off = tr.last().offset;
+                        if let Some(rt) = rear {
+                            rt.update(pose.x, pose.y);
+                            ye_rear = Some(rt.last().offset);
+                        }
                         (None, off, wrap_angle(pose.theta - p.pose.theta))
                     }
                     None => {
@@ -325,6 +350,7 @@ impl<'p> Simulation<'p> {
                     accel_long: Some(a_long),
                     steering_cmd: Some(out.steering),
                     speed_cmd: Some(out.speed),
+                    ye_rear_axle: ye_rear,
                     ..Default::default()
                 });
                 if log_now {
@@ -355,7 +381,7 @@ impl<'p> Simulation<'p> {
                         .push(&[out.steering, out.speed, ns, nv, sa, va]);
                     match xe {
                         Some(x) => self.errors.push(&[x, ye, the]),
-                        None => self.errors.push(&[ye, the]),
+                        None => self.errors.push(&[ye, the, ye_rear.unwrap_or(ye)]),
                     }
                     self.controller.push(&out.terms[..]);
                 }

@@ -228,12 +228,19 @@ pub struct ControllerSpec {
     /// Look-ahead distance L_h of path following, m (0: Eq. 34; paper's case F: 1.5).
     #[serde(default)]
     pub look_ahead_m: f64,
-    /// Polar SMC: gain g1 of the distance surface, 1/s.
-    #[serde(default = "d_one")]
+    /// Path following: include the path's own turn rate kappa ds/dt in theta_e' (the core's
+    /// `path_rotation`). The paper's Eq. 30 omits it (exact on straight lines only); default false.
+    #[serde(default)]
+    pub path_rotation: bool,
+    /// Polar SMC: gain g1 of the distance surface, 1/s (default k1's 0.25).
+    #[serde(default = "d_k1")]
     pub g1: f64,
-    /// Polar SMC: gain g2 of the heading surface, 1/s.
-    #[serde(default = "d_one")]
+    /// Polar SMC: gain g2 of the heading surface, 1/s (default k2's 0.5).
+    #[serde(default = "d_k2")]
     pub g2: f64,
+    /// Polar SMC: the pole (x, y) of the polar coordinates, m (default the origin).
+    #[serde(default)]
+    pub pole: [f64; 2],
     /// AGV laws: reaching gains D (velocity channel, direction channel), 1/s.
     #[serde(default = "d_agv_d")]
     pub d: [f64; 2],
@@ -288,8 +295,10 @@ impl ControllerSpec {
             switching: d_switching(),
             threshold: d_half(),
             look_ahead_m: 0.0,
-            g1: 1.0,
-            g2: 1.0,
+            path_rotation: false,
+            g1: d_k1(),
+            g2: d_k2(),
+            pole: [0.0, 0.0],
             d: d_agv_d(),
             rho: d_agv_rho(),
             lambda: d_lambda(),
@@ -634,6 +643,8 @@ impl Scenario {
             ("controller.look_ahead_m", c.look_ahead_m),
             ("controller.g1", c.g1),
             ("controller.g2", c.g2),
+            ("controller.pole[0]", c.pole[0].abs()),
+            ("controller.pole[1]", c.pole[1].abs()),
             ("controller.lambda", c.lambda),
         ] {
             non_negative(n, v)?;
