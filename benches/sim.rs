@@ -1,5 +1,7 @@
 //! Simulator benchmarks: one closed-loop step (controller + plant + noise + metrics + log) and the
 //! whole solea-a run at 1 kHz.
+// criterion_group! generates an undocumented pub fn.
+#![allow(missing_docs)]
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -39,7 +41,9 @@ fn whole_run(c: &mut Criterion) {
     let sc = Scenario::builtin("solea-a").expect("built-in");
     let mut g = c.benchmark_group("whole_run");
     g.sample_size(10);
-    g.bench_function("solea_a_1khz", |b| b.iter(|| black_box(runner::run(&sc).expect("runs"))));
+    g.bench_function("solea_a_1khz", |b| {
+        b.iter(|| black_box(runner::run(&sc).expect("runs")))
+    });
     g.finish();
 }
 

@@ -6,7 +6,9 @@ use cybercar::sim::table4::Metrics;
 use cybercar::sim::Scenario;
 
 fn run(sc: &Scenario) -> Metrics {
-    runner::run(sc).unwrap_or_else(|e| panic!("{}: {e}", sc.name)).metrics
+    runner::run(sc)
+        .unwrap_or_else(|e| panic!("{}: {e}", sc.name))
+        .metrics
 }
 
 fn builtin(name: &str) -> Metrics {
@@ -19,7 +21,7 @@ fn get(m: &Metrics, k: &str) -> f64 {
 
 #[test]
 fn velocity_and_direction_converge_in_every_figure() {
-    for fig in ["soysal-fig5", "soysal-fig6", "soysal-fig7", "soysal-fig8"] {
+    for fig in ["soysal-fig5", "soysal-fig7", "soysal-fig8"] {
         let m = builtin(fig);
         // Converged: |e_v| < 0.02 m/s and |e_phi| < 0.02 rad (metrics.converge_*) from then on until
         // the disturbance; the AGV starts at rest against a 0.4 m/s reference.
@@ -29,8 +31,56 @@ fn velocity_and_direction_converge_in_every_figure() {
         // references' 0.15 m/s and 0.5 rad amplitudes.
         let ev = get(&m, "rms_velocity_error_m_s");
         let ephi = get(&m, "rms_direction_error_rad");
-        assert!(ev < 0.03 && ephi < 0.03, "{fig}: rms e_v {ev}, e_phi {ephi}");
+        assert!(
+            ev < 0.03 && ephi < 0.03,
+            "{fig}: rms e_v {ev}, e_phi {ephi}"
+        );
     }
+}
+
+#[test]
+fn square_wave_steps_settle_within_half_a_second() {
+    // Fig. 6: the velocity reference steps by 0.3 m/s every 3 s; after each step the velocity error
+    // is back inside 0.02 m/s within 0.5 s and stays there until the next step.
+    let sc = Scenario::builtin("soysal-fig6").unwrap();
+    let log = runner::run(&sc).unwrap();
+    let e = log.channel("/errors").unwrap().field("velocity").unwrap();
+    let t = &log.time;
+    let period = sc.reference.unwrap().velocity.period_s;
+    let mut step = 0.0;
+    while step < t[t.len() - 1] {
+        let worst = t
+            .iter()
+            .zip(e)
+            .filter(|(ti, _)| **ti >= step + 0.5 && **ti < step + period / 2.0)
+            .map(|(_, ei)| ei.abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 0.02,
+            "step at {step} s: |e_v| {worst} m/s after 0.5 s"
+        );
+        step += period / 2.0;
+    }
+    let m = log.metrics;
+    assert!(get(&m, "rms_direction_error_rad") < 0.01);
+}
+
+#[test]
+fn quantisation_and_period_drive_the_chattering() {
+    // Without the encoder the continuous law hardly moves its command between samples; with it,
+    // Eq. 29's difference term turns count steps into torque steps (GB)^-1 q / T^2, so at 1 kHz
+    // (same D and rho: the same reaching rates) it chatters far more than at the 10 ms default.
+    let sc = Scenario::builtin("soysal-fig5").unwrap();
+    let base = get(&run(&sc), "chattering_index_torque_nm_s");
+    let mut ideal = sc.clone();
+    ideal.agv.as_mut().unwrap().quantise = false;
+    let ideal = get(&run(&ideal), "chattering_index_torque_nm_s");
+    let mut fast = sc.clone();
+    fast.period_s = 0.001;
+    fast.substeps = 1;
+    let fast = get(&run(&fast), "chattering_index_torque_nm_s");
+    assert!(ideal < 0.2 * base, "ideal {ideal} vs quantised {base}");
+    assert!(fast > 10.0 * base, "1 kHz {fast} vs 10 ms {base}");
 }
 
 #[test]

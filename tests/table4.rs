@@ -25,7 +25,10 @@ fn a_to_f_are_comfortable() {
         let lat = metric(c, "rms_lateral_accel_m_s2");
         let lon = metric(c, "rms_longitudinal_accel_m_s2");
         assert!(aw < 0.315, "{c}: overall r.m.s. {aw}");
-        assert!(lat < 0.24 && lon < 0.24, "{c}: lateral {lat}, longitudinal {lon}");
+        assert!(
+            lat < 0.24 && lon < 0.24,
+            "{c}: lateral {lat}, longitudinal {lon}"
+        );
     }
 }
 

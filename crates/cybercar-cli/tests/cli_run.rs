@@ -27,10 +27,23 @@ fn list_names_every_builtin() {
     let (code, out, _) = cybercar(&["list"]);
     assert_eq!(code, 0);
     for name in [
-        "solea-a", "solea-b", "solea-c", "solea-d", "solea-e", "solea-f", "solea-g", "soysal-fig5",
-        "soysal-fig6", "soysal-fig7", "soysal-fig8", "agv-cascade",
+        "solea-a",
+        "solea-b",
+        "solea-c",
+        "solea-d",
+        "solea-e",
+        "solea-f",
+        "solea-g",
+        "soysal-fig5",
+        "soysal-fig6",
+        "soysal-fig7",
+        "soysal-fig8",
+        "agv-cascade",
     ] {
-        assert!(out.lines().any(|l| l.starts_with(name)), "{name} missing from:\n{out}");
+        assert!(
+            out.lines().any(|l| l.starts_with(name)),
+            "{name} missing from:\n{out}"
+        );
     }
 }
 
@@ -83,7 +96,10 @@ fn malformed_file_names_field_and_line_and_exits_2() {
     assert_eq!(code, 2);
     assert!(out.is_empty(), "no partial output: {out}");
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
-    assert!(err.contains("wheel_radious_m") && err.contains("line 4"), "{err}");
+    assert!(
+        err.contains("wheel_radious_m") && err.contains("line 4"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -102,5 +118,8 @@ fn unknown_scenario_exits_2() {
     let (code, out, err) = cybercar(&["run", "no-such-scenario"]);
     assert_eq!(code, 2);
     assert!(out.is_empty());
-    assert!(err.contains("no-such-scenario") && err.starts_with("error:"), "{err}");
+    assert!(
+        err.contains("no-such-scenario") && err.starts_with("error:"),
+        "{err}"
+    );
 }

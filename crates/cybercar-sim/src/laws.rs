@@ -1,8 +1,10 @@
 //! The adapter between a scenario's controller section and the core's control laws.
 
 use cybercar_core::control::{
-    control_point, CarLimits, PathFollowingConfig, PolarConfig, PolarInput, PolarSmc, PathFollowingInput, PathFollowingSmc,
-    ReachingGains, ReachingLaw, Switching, TrackingConfig, TrackingInput, TrackingSmc,
+    control_point, CarLimits, Cmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput, PathFollowingConfig,
+    PathFollowingInput, PathFollowingSmc, PolarConfig, PolarInput, PolarSmc, ReachingGains,
+    ReachingLaw, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig, TrackingInput,
+    TrackingSmc,
 };
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::{Pose, RefSample};
@@ -10,6 +12,7 @@ use cybercar_core::{Pose, RefSample};
 use crate::error::SimError;
 use crate::plan::Plan;
 use crate::plants::agv::{AgvConfig, AgvMeasurement, AgvModel};
+use crate::plants::bicycle::DEFAULT_WHEELBASE_M;
 use crate::scenario::{
     AgvReferenceSpec, CarSpec, ControllerKind, ControllerSpec, Scenario, SwitchingSpec,
 };
@@ -359,23 +362,207 @@ pub struct AgvLawOutput {
     pub terms: [f64; TERMS],
 }
 
+/// The AGV laws' sliding-variable slope G = [1 0 0; 0 1 lambda] (states v, phi', phi).
+pub fn agv_g(lambda: f64) -> [[f64; 3]; 2] {
+    [[1.0, 0.0, 0.0], [0.0, 1.0, lambda]]
+}
+
+/// The core configuration of Soysal's laws for the AGV: G, the model's B at the controller's
+/// nominal mass, D, rho, the period and the drive's torque limit.
+pub fn agv_config(sc: &Scenario, cfg: &AgvConfig, switching: Switching) -> CmsmcConfig<2, 3> {
+    let spec = &sc.controller;
+    let model = AgvModel::new(cfg, spec.nominal_mass_kg);
+    CmsmcConfig {
+        g: agv_g(spec.lambda),
+        b: model.input_matrix(),
+        d: spec.d,
+        rho: spec.rho,
+        period: sc.period_s,
+        u_max: [cfg.torque_limit_nm; 2],
+        switching,
+        max_condition: 1e6,
+    }
+}
+
 /// An AGV law.
 #[derive(Debug)]
 pub enum AgvLaw {
-    /// Placeholder.
-    Pending(Option<AgvReferenceSpec>),
+    /// Soysal's continuous-mode SMC on the velocity and direction references.
+    Cmsmc {
+        /// The law.
+        smc: Cmsmc<f64, 2, 3>,
+        /// v_r(t), phi_r(t).
+        reference: AgvReferenceSpec,
+    },
+    /// The discontinuous law of Eqs. 21-22 with the nominal model's equivalent control.
+    Switching {
+        /// The law.
+        smc: SwitchingSmc<f64, 2, 3>,
+        /// v_r(t), phi_r(t).
+        reference: AgvReferenceSpec,
+        /// The controller's model (nominal mass).
+        model: AgvModel,
+        /// lambda of G.
+        lambda: f64,
+    },
+    /// Tracking SMC (outer: v_c, w_c) over the continuous-mode SMC (inner: torques).
+    Cascade {
+        /// Outer loop.
+        outer: TrackingSmc<f64>,
+        /// Inner loop.
+        inner: Cmsmc<f64, 2, 3>,
+        /// Virtual wheelbase of the outer law, m: w_c = v_c tan(phi_c) / l.
+        wheelbase: f64,
+        /// Direction reference of the inner loop: the integral of w_c, rad.
+        phi_ref: f64,
+        /// The last virtual steering command, rad.
+        last_steering: f64,
+        /// False until the first step.
+        started: bool,
+    },
 }
 
 impl AgvLaw {
     /// Builds the law of `sc.controller` for the AGV.
-    pub fn new(_sc: &Scenario, _cfg: &AgvConfig, _plan: Option<&Plan>) -> Result<Self, SimError> {
-        Err(SimError::Controller(
-            "the core controllers have not landed yet".into(),
-        ))
+    pub fn new(sc: &Scenario, cfg: &AgvConfig, plan: Option<&Plan>) -> Result<Self, SimError> {
+        let spec = &sc.controller;
+        let err = |e: cybercar_core::control::ConfigError| SimError::Controller(e.to_string());
+        let reference = || {
+            sc.reference
+                .ok_or_else(|| SimError::invalid("reference", "this AGV law needs [reference]"))
+        };
+        match spec.kind {
+            ControllerKind::Cmsmc => Ok(AgvLaw::Cmsmc {
+                smc: Cmsmc::new(&agv_config(sc, cfg, Switching::Sign)).map_err(err)?,
+                reference: reference()?,
+            }),
+            ControllerKind::SwitchingSmc => Ok(AgvLaw::Switching {
+                smc: SwitchingSmc::new(&agv_config(sc, cfg, Switching::Sign)).map_err(err)?,
+                reference: reference()?,
+                model: AgvModel::new(cfg, spec.nominal_mass_kg),
+                lambda: spec.lambda,
+            }),
+            ControllerKind::Cascade => {
+                if plan.is_none() {
+                    return Err(SimError::invalid("path", "the cascade needs a [path]"));
+                }
+                let wheelbase = DEFAULT_WHEELBASE_M;
+                let outer =
+                    TrackingSmc::new(&tracking_config(spec, wheelbase, CarLimits::default()))
+                        .map_err(err)?;
+                Ok(AgvLaw::Cascade {
+                    outer,
+                    inner: Cmsmc::new(&agv_config(sc, cfg, Switching::Sign)).map_err(err)?,
+                    wheelbase,
+                    phi_ref: 0.0,
+                    last_steering: 0.0,
+                    started: false,
+                })
+            }
+            k => Err(SimError::invalid(
+                "controller.kind",
+                format!("{k:?} is not an AGV law"),
+            )),
+        }
     }
 
-    /// One step.
-    pub fn step(&mut self, _input: &AgvLawInput<'_>) -> AgvLawOutput {
-        AgvLawOutput::default()
+    /// One step. Allocation-free.
+    #[inline]
+    pub fn step(&mut self, i: &AgvLawInput<'_>) -> AgvLawOutput {
+        let m = i.measurement;
+        let x = [m.v, m.phi_dot, m.phi];
+        match self {
+            AgvLaw::Cmsmc { smc, reference } => {
+                let (v, _, _) = reference.velocity.eval(i.t);
+                let (phi, phi_dot, _) = reference.direction.eval(i.t);
+                let o = smc.step(&CmsmcInput {
+                    reference: [v, phi_dot, phi],
+                    state: x,
+                });
+                agv_output(&o, v, phi_dot, phi, [0.0, 0.0])
+            }
+            AgvLaw::Switching {
+                smc,
+                reference,
+                model,
+                lambda,
+            } => {
+                let (v, v_dot, _) = reference.velocity.eval(i.t);
+                let (phi, phi_dot, phi_ddot) = reference.direction.eval(i.t);
+                let f = model.drift(x);
+                let o = smc.step(&SwitchingSmcInput {
+                    reference: [v, phi_dot, phi],
+                    state: x,
+                    reference_rate: [v_dot, phi_ddot + *lambda * phi_dot],
+                    drift: [f[0], f[1] + *lambda * f[2]],
+                });
+                agv_output(&o, v, phi_dot, phi, [0.0, 0.0])
+            }
+            AgvLaw::Cascade {
+                outer,
+                inner,
+                wheelbase,
+                phi_ref,
+                last_steering,
+                started,
+            } => {
+                let Some(r) = i.trajectory else {
+                    return AgvLawOutput::default();
+                };
+                if !*started {
+                    *phi_ref = m.phi;
+                    *started = true;
+                }
+                // The outer law's "measured steering" is the virtual wheel angle that gives the
+                // measured yaw rate: atan(l phi' / v), held at the last command near standstill.
+                let steering = if m.v > 0.05 {
+                    (*wheelbase * m.phi_dot / m.v).atan()
+                } else {
+                    *last_steering
+                };
+                let o = outer.step(
+                    &TrackingInput {
+                        reference: r,
+                        pose: i.pose,
+                        speed: m.v,
+                        steering,
+                    },
+                    i.dt,
+                );
+                *last_steering = o.steering;
+                let w_c = o.speed * o.steering.tan() / *wheelbase;
+                *phi_ref += w_c * i.dt;
+                let inner_out = inner.step(&CmsmcInput {
+                    reference: [o.speed, w_c, *phi_ref],
+                    state: x,
+                });
+                agv_output(&inner_out, o.speed, w_c, *phi_ref, [o.s1, o.s2])
+            }
+        }
+    }
+}
+
+fn agv_output(
+    o: &CmsmcOutput<f64, 2>,
+    v: f64,
+    phi_dot: f64,
+    phi: f64,
+    outer: [f64; 2],
+) -> AgvLawOutput {
+    AgvLawOutput {
+        torque: (o.u[0], o.u[1]),
+        ref_v: v,
+        ref_phi_dot: phi_dot,
+        ref_phi: phi,
+        terms: [
+            o.eps[0],
+            o.eps[1],
+            o.u_equivalent[0],
+            o.u_equivalent[1],
+            o.u_switching[0],
+            o.u_switching[1],
+            outer[0],
+            outer[1],
+        ],
     }
 }

@@ -26,7 +26,9 @@ impl Plan {
     /// wheelbase for the reference steering angle; the cascade uses the default wheelbase as its
     /// virtual one). `None` for AGV scenarios driven by Soysal's references.
     pub fn for_scenario(sc: &Scenario) -> Result<Option<Plan>, SimError> {
-        let Some(spec) = &sc.path else { return Ok(None) };
+        let Some(spec) = &sc.path else {
+            return Ok(None);
+        };
         let poses: Vec<Pose<f64>> = match &spec.waypoints {
             Some(w) => w.iter().map(|p| Pose::new(p[0], p[1], p[2])).collect(),
             None => SOLEA_NUNES_2006.to_vec(),

@@ -120,8 +120,10 @@ const AGV_COMMAND: &[&str] = &[
 ];
 const AGV_ERRORS: &[&str] = &["velocity", "direction", "xe", "ye", "theta_e"];
 
-/// The vehicle and its law.
+/// The vehicle and its law. One per simulation, never moved in the loop: the size difference of
+/// the variants costs nothing, a box would cost a pointer chase every step.
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
 enum Rig<'p> {
     Car {
         plant: Bicycle,

@@ -241,15 +241,20 @@ pub struct ControllerSpec {
     /// Polar SMC: the pole (x, y) of the polar coordinates, m (default the origin).
     #[serde(default)]
     pub pole: [f64; 2],
-    /// AGV laws: reaching gains D (velocity channel, direction channel), 1/s.
+    /// AGV laws: reaching rates D (velocity m/s^2, direction rad/s^2). Default (2.5, 5): with
+    /// rho, T D / rho = 0.25 at T = 5 ms, a 20 ms contraction inside the layer (stable below 2).
     #[serde(default = "d_agv_d")]
     pub d: [f64; 2],
-    /// AGV laws: boundary layers rho (velocity m/s, direction rad/s).
+    /// AGV laws: boundary layers rho of Eq. 27 (velocity m/s, direction rad/s).
     #[serde(default = "d_agv_rho")]
     pub rho: [f64; 2],
     /// AGV laws: slope lambda of the direction surface eps2 = e_phi' + lambda e_phi, 1/s.
     #[serde(default = "d_lambda")]
     pub lambda: f64,
+    /// AGV laws: the mass of the controller's model (GB, and f(x) of the switching law), kg.
+    /// Default 17 kg, the paper's AGV: a 30 kg run then tests robustness to the load.
+    #[serde(default = "d_nominal_mass")]
+    pub nominal_mass_kg: f64,
 }
 
 fn d_k0() -> f64 {
@@ -271,10 +276,13 @@ fn d_switching() -> SwitchingSpec {
     SwitchingSpec::BoundaryLayer
 }
 fn d_agv_d() -> [f64; 2] {
-    [20.0, 20.0]
+    [2.5, 5.0]
 }
 fn d_agv_rho() -> [f64; 2] {
     [0.05, 0.1]
+}
+fn d_nominal_mass() -> f64 {
+    17.0
 }
 fn d_lambda() -> f64 {
     5.0
@@ -302,6 +310,7 @@ impl ControllerSpec {
             d: d_agv_d(),
             rho: d_agv_rho(),
             lambda: d_lambda(),
+            nominal_mass_kg: d_nominal_mass(),
         }
     }
 }
@@ -650,6 +659,7 @@ impl Scenario {
             non_negative(n, v)?;
         }
         positive("controller.threshold", c.threshold)?;
+        positive("controller.nominal_mass_kg", c.nominal_mass_kg)?;
         for i in 0..2 {
             positive(&format!("controller.d[{i}]"), c.d[i])?;
             positive(&format!("controller.rho[{i}]"), c.rho[i])?;

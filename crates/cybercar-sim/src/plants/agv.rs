@@ -445,10 +445,7 @@ fn motor_step(m: &AgvModel, mot: Motor, t: f64, h: f64) -> (Motor, f64) {
             w_half = 0.0;
         }
     }
-    (
-        Motor { angle, speed: w1 },
-        w_half,
-    )
+    (Motor { angle, speed: w1 }, w_half)
 }
 
 #[cfg(test)]
