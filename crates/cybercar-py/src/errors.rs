@@ -14,6 +14,7 @@ use pyo3::types::{PyDict, PyTuple, PyType};
 
 /// What went wrong on the Rust side, by who is at fault.
 #[derive(Debug)]
+#[allow(dead_code)] // TEMP: Scenario, Simulation are raised by sim.rs when the runner lands
 pub enum Failure {
     /// The waypoints or planner options cannot give a trajectory.
     Plan(String),

@@ -6,14 +6,27 @@
 
 use pyo3::prelude::*;
 
-// The failure helpers are used by the planner, controller and simulator bindings.
-#[allow(dead_code)]
+mod control;
+mod convert;
 mod errors;
+mod plan;
 
 /// Comfortable trajectory planning and sliding-mode tracking control (Rust core).
 #[pymodule]
 fn _cybercar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::planner_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::example_waypoints, m)?)?;
+    m.add_class::<plan::Trajectory>()?;
+    m.add_class::<plan::RefSample>()?;
+    m.add_class::<plan::PathPoint>()?;
+    m.add_class::<control::TrackingSmc>()?;
+    m.add_class::<control::TrackingOutput>()?;
+    m.add_class::<control::PathFollowingSmc>()?;
+    m.add_class::<control::PathFollowingOutput>()?;
+    m.add_class::<control::PolarSmc>()?;
+    m.add_class::<control::PolarOutput>()?;
     Ok(())
 }

@@ -2,22 +2,55 @@
 
 The planner, the controllers and the simulator are the Rust crates, not a re-implementation;
 this package is a thin layer over the extension module ``cybercar._cybercar``.
+
+- :func:`plan` plans a trajectory (Solea & Nunes 2006, Table 2) and returns a :class:`Trajectory`
+  with Table 3's lines (``.segments``, ``.total``) and ``.sample(dt)``, numpy arrays of every
+  reference signal.
+- :class:`TrackingSmc`, :class:`PathFollowingSmc`, :class:`PolarSmc`: the controllers, one
+  ``step(...)`` per control period, for loops of your own.
+
+Errors are :class:`CybercarError` subclasses; those caused by the input (:class:`PlanError`,
+:class:`ScenarioError`, :class:`ConfigError`) are also ``ValueError``.
 """
 
 from ._cybercar import (
     ConfigError,
     CybercarError,
+    PathFollowingOutput,
+    PathFollowingSmc,
+    PathPoint,
     PlanError,
+    PolarOutput,
+    PolarSmc,
+    RefSample,
     ScenarioError,
     SimulationError,
+    TrackingOutput,
+    TrackingSmc,
+    Trajectory,
     __version__,
+    example_waypoints,
+    plan,
+    planner_defaults,
 )
 
 __all__ = [
     "ConfigError",
     "CybercarError",
+    "PathFollowingOutput",
+    "PathFollowingSmc",
+    "PathPoint",
     "PlanError",
+    "PolarOutput",
+    "PolarSmc",
+    "RefSample",
     "ScenarioError",
     "SimulationError",
+    "TrackingOutput",
+    "TrackingSmc",
+    "Trajectory",
     "__version__",
+    "example_waypoints",
+    "plan",
+    "planner_defaults",
 ]

@@ -1,0 +1,553 @@
+//! `plan(waypoints, **options)` and the `Trajectory`, `RefSample` and `PathPoint` classes.
+
+use cybercar_core::example::SOLEA_NUNES_2006;
+use cybercar_core::path::ClosestPointTracker;
+use cybercar_core::planner::{plan as plan_core, PlannerConfig};
+use cybercar_core::trajectory::{SegmentSummary, Trajectory as CoreTrajectory};
+use cybercar_core::{PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
+use numpy::{IntoPyArray, PyReadonlyArray2};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyMapping, PySequence};
+
+use crate::convert::rows_to_array;
+use crate::errors::{detached, guarded, Failure};
+
+/// The planner options, by the field names of the Rust `PlannerConfig` (and the same defaults).
+const OPTIONS: [&str; 9] = [
+    "awx_nominal",
+    "aw_segment_max",
+    "aw_total_target",
+    "time_growth",
+    "accel_peak_max",
+    "lateral_design",
+    "speed_decrease",
+    "max_iterations",
+    "wheelbase",
+];
+
+/// Most samples `Trajectory.sample` returns (12 arrays of this length), to refuse a dt that
+/// would exhaust memory rather than try.
+const MAX_SAMPLES: f64 = 1e8;
+
+fn config_to_dict<'py>(py: Python<'py>, c: &PlannerConfig) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("awx_nominal", c.awx_nominal)?;
+    d.set_item("aw_segment_max", c.aw_segment_max)?;
+    d.set_item("aw_total_target", c.aw_total_target)?;
+    d.set_item("time_growth", c.time_growth)?;
+    d.set_item("accel_peak_max", c.accel_peak_max)?;
+    d.set_item("lateral_design", c.lateral_design)?;
+    d.set_item("speed_decrease", c.speed_decrease)?;
+    d.set_item("max_iterations", c.max_iterations)?;
+    d.set_item("wheelbase", c.wheelbase)?;
+    Ok(d)
+}
+
+/// `PlannerConfig::default()` with the given options set; unknown names are a `TypeError`, as
+/// for any Python function, and values of the wrong type a `PlanError`.
+fn config_from_options(
+    py: Python<'_>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PlannerConfig> {
+    let mut c = PlannerConfig::default();
+    let Some(options) = options else {
+        return Ok(c);
+    };
+    for (key, value) in options.iter() {
+        let key: String = key.extract()?;
+        let number = || {
+            value.extract::<f64>().map_err(|_| {
+                Failure::Plan(format!("planner option {key} must be a number")).into_pyerr(py)
+            })
+        };
+        match key.as_str() {
+            "awx_nominal" => c.awx_nominal = number()?,
+            "aw_segment_max" => c.aw_segment_max = number()?,
+            "aw_total_target" => c.aw_total_target = number()?,
+            "time_growth" => c.time_growth = number()?,
+            "accel_peak_max" => c.accel_peak_max = number()?,
+            "lateral_design" => c.lateral_design = number()?,
+            "speed_decrease" => c.speed_decrease = number()?,
+            "wheelbase" => c.wheelbase = number()?,
+            "max_iterations" => {
+                c.max_iterations = value.extract::<u32>().map_err(|_| {
+                    Failure::Plan("planner option max_iterations must be an integer >= 1".into())
+                        .into_pyerr(py)
+                })?
+            }
+            _ => {
+                return Err(PyTypeError::new_err(format!(
+                    "plan() got an unexpected option '{key}' (options: {})",
+                    OPTIONS.join(", ")
+                )))
+            }
+        }
+    }
+    Ok(c)
+}
+
+/// Waypoints from a sequence of mappings with `x`, `y`, `theta` (other keys ignored, as in the
+/// CLI's files) or anything numpy reads as an (n, 3) float array.
+fn waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Pose<f64>>> {
+    let bad = |msg: String| Failure::Plan(msg).into_pyerr(py);
+    let is_mapping_list = obj
+        .cast::<PySequence>()
+        .ok()
+        .filter(|_| !obj.hasattr("shape").unwrap_or(false))
+        .and_then(|seq| seq.get_item(0).ok())
+        .is_some_and(|first| first.cast::<PyMapping>().is_ok());
+    if is_mapping_list {
+        let seq = obj.cast::<PySequence>()?;
+        let mut out = Vec::with_capacity(seq.len().unwrap_or(0));
+        for (i, item) in seq.try_iter()?.enumerate() {
+            let item = item?;
+            let map = item
+                .cast::<PyMapping>()
+                .map_err(|_| bad(format!("waypoint {i} is not a dict with x, y, theta")))?;
+            let get = |k: &str| -> PyResult<f64> {
+                let v = map
+                    .get_item(k)
+                    .map_err(|_| bad(format!("waypoint {i} has no `{k}`")))?;
+                v.extract::<f64>()
+                    .map_err(|_| bad(format!("waypoint {i}: `{k}` must be a number")))
+            };
+            out.push(Pose::new(get("x")?, get("y")?, get("theta")?));
+        }
+        return Ok(out);
+    }
+    if obj
+        .cast::<PySequence>()
+        .is_ok_and(|s| s.len().unwrap_or(1) == 0)
+    {
+        return Ok(Vec::new());
+    }
+    let np = py.import("numpy")?;
+    let arr = np.call_method1("asarray", (obj, "float64")).map_err(|e| {
+        bad(format!(
+            "waypoints must be a list of dicts with x, y, theta or an (n, 3) array: {e}"
+        ))
+    })?;
+    let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
+        let shape = arr
+            .getattr("shape")
+            .map(|s| s.to_string())
+            .unwrap_or_default();
+        bad(format!(
+            "waypoints must be an (n, 3) array of x, y, theta, got shape {shape}"
+        ))
+    })?;
+    let view = arr.as_array();
+    if view.ncols() != 3 {
+        return Err(bad(format!(
+            "waypoints must be an (n, 3) array of x, y, theta, got shape ({}, {})",
+            view.nrows(),
+            view.ncols()
+        )));
+    }
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| Pose::new(r[0], r[1], r[2]))
+        .collect())
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &SegmentSummary<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("s", s.s)?;
+    d.set_item("t", s.t)?;
+    d.set_item("awx", s.awx)?;
+    d.set_item("awy", s.awy)?;
+    d.set_item("aw", s.aw)?;
+    Ok(d)
+}
+
+/// Plans a comfortable trajectory through posed waypoints (Solea & Nunes 2006, Table 2), as
+/// `cybercar plan` does.
+///
+/// `waypoints`: a list of dicts with `x`, `y` (m) and `theta` (rad), or an (n, 3) array.
+/// `options`: the fields of the Rust `PlannerConfig` (`awx_nominal`, `aw_segment_max`,
+/// `aw_total_target`, `time_growth`, `accel_peak_max`, `lateral_design`, `speed_decrease`,
+/// `max_iterations`, `wheelbase`), defaults as there (see `planner_defaults()`).
+/// Raises `PlanError` (a `ValueError`) when the waypoints or options cannot give a trajectory.
+#[pyfunction]
+#[pyo3(signature = (waypoints, **options))]
+pub fn plan(
+    py: Python<'_>,
+    waypoints: &Bound<'_, PyAny>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Trajectory> {
+    let config = config_from_options(py, options)?;
+    let points = waypoints_from(py, waypoints)?;
+    let traj = detached(py, || {
+        plan_core(&points, &config).map_err(|e| Failure::Plan(e.to_string()))
+    })?;
+    Ok(Trajectory {
+        inner: traj,
+        waypoints: points.iter().map(|p| [p.x, p.y, p.theta]).collect(),
+        config,
+    })
+}
+
+/// The planner's default options (the Rust `PlannerConfig::default()`).
+#[pyfunction]
+pub fn planner_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    config_to_dict(py, &PlannerConfig::default())
+}
+
+/// A built-in waypoint set as an (n, 3) array of x, y (m), theta (rad): `"solea"` is Fig. 2 of
+/// Solea & Nunes 2006 with its two label corrections (as `cybercar plan --example solea`).
+#[pyfunction]
+#[pyo3(signature = (name = "solea"))]
+pub fn example_waypoints<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    match name {
+        "solea" => {
+            let rows: Vec<[f64; 3]> = SOLEA_NUNES_2006
+                .iter()
+                .map(|p| [p.x, p.y, p.theta])
+                .collect();
+            rows_to_array(py, &rows)
+        }
+        other => Err(
+            Failure::Plan(format!("unknown example `{other}` (built-in: solea)")).into_pyerr(py),
+        ),
+    }
+}
+
+/// The reference signals at one instant (the Rust `RefSample`): build one to drive a controller
+/// with a reference of your own, or get one from `Trajectory.at(t)`.
+#[pyclass(frozen, get_all, module = "cybercar._cybercar")]
+#[derive(Clone, Copy)]
+pub struct RefSample {
+    /// Time since the start, s.
+    pub t: f64,
+    /// Arc length since the start, m.
+    pub s: f64,
+    /// Desired x, m.
+    pub x: f64,
+    /// Desired y, m.
+    pub y: f64,
+    /// Desired heading, rad.
+    pub theta: f64,
+    /// Desired speed v_d, m/s.
+    pub v: f64,
+    /// Desired angular speed w_d, rad/s.
+    pub w: f64,
+    /// Path curvature, 1/m.
+    pub curvature: f64,
+    /// dv_d/dt, m/s^2.
+    pub accel_long: f64,
+    /// curvature * v_d^2, m/s^2.
+    pub accel_lat: f64,
+    /// dw_d/dt, rad/s^2.
+    pub w_dot: f64,
+    /// Steering angle atan(l * curvature), rad.
+    pub steering: f64,
+}
+
+impl From<CoreRefSample<f64>> for RefSample {
+    fn from(r: CoreRefSample<f64>) -> Self {
+        RefSample {
+            t: r.t,
+            s: r.s,
+            x: r.pose.x,
+            y: r.pose.y,
+            theta: r.pose.theta,
+            v: r.v,
+            w: r.w,
+            curvature: r.curvature,
+            accel_long: r.accel_long,
+            accel_lat: r.accel_lat,
+            w_dot: r.w_dot,
+            steering: r.steering,
+        }
+    }
+}
+
+impl RefSample {
+    /// The core's sample.
+    pub fn to_core(self) -> CoreRefSample<f64> {
+        CoreRefSample {
+            t: self.t,
+            s: self.s,
+            pose: Pose::new(self.x, self.y, self.theta),
+            v: self.v,
+            w: self.w,
+            curvature: self.curvature,
+            accel_long: self.accel_long,
+            accel_lat: self.accel_lat,
+            w_dot: self.w_dot,
+            steering: self.steering,
+        }
+    }
+}
+
+#[pymethods]
+impl RefSample {
+    #[new]
+    #[pyo3(signature = (*, t = 0.0, s = 0.0, x = 0.0, y = 0.0, theta = 0.0, v = 0.0, w = 0.0,
+        curvature = 0.0, accel_long = 0.0, accel_lat = 0.0, w_dot = 0.0, steering = 0.0))]
+    fn new(
+        t: f64,
+        s: f64,
+        x: f64,
+        y: f64,
+        theta: f64,
+        v: f64,
+        w: f64,
+        curvature: f64,
+        accel_long: f64,
+        accel_lat: f64,
+        w_dot: f64,
+        steering: f64,
+    ) -> Self {
+        RefSample {
+            t,
+            s,
+            x,
+            y,
+            theta,
+            v,
+            w,
+            curvature,
+            accel_long,
+            accel_lat,
+            w_dot,
+            steering,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "RefSample(t={:?}, s={:?}, x={:?}, y={:?}, theta={:?}, v={:?}, w={:?}, curvature={:?}, accel_long={:?}, accel_lat={:?}, w_dot={:?}, steering={:?})",
+            self.t, self.s, self.x, self.y, self.theta, self.v, self.w, self.curvature,
+            self.accel_long, self.accel_lat, self.w_dot, self.steering
+        )
+    }
+}
+
+/// A point of the planned path (the Rust `PathPoint`), as the path-following law reads it.
+#[pyclass(frozen, get_all, module = "cybercar._cybercar")]
+#[derive(Clone, Copy)]
+pub struct PathPoint {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+    /// Path tangent heading, rad.
+    pub theta: f64,
+    /// Curvature, 1/m.
+    pub curvature: f64,
+    /// Arc length from the path start, m.
+    pub s: f64,
+}
+
+impl From<CorePathPoint<f64>> for PathPoint {
+    fn from(p: CorePathPoint<f64>) -> Self {
+        PathPoint {
+            x: p.pose.x,
+            y: p.pose.y,
+            theta: p.pose.theta,
+            curvature: p.curvature,
+            s: p.s,
+        }
+    }
+}
+
+impl PathPoint {
+    /// The core's point.
+    pub fn to_core(self) -> CorePathPoint<f64> {
+        CorePathPoint {
+            pose: Pose::new(self.x, self.y, self.theta),
+            curvature: self.curvature,
+            s: self.s,
+        }
+    }
+}
+
+#[pymethods]
+impl PathPoint {
+    #[new]
+    #[pyo3(signature = (*, x = 0.0, y = 0.0, theta = 0.0, curvature = 0.0, s = 0.0))]
+    fn new(x: f64, y: f64, theta: f64, curvature: f64, s: f64) -> Self {
+        PathPoint {
+            x,
+            y,
+            theta,
+            curvature,
+            s,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PathPoint(x={:?}, y={:?}, theta={:?}, curvature={:?}, s={:?})",
+            self.x, self.y, self.theta, self.curvature, self.s
+        )
+    }
+}
+
+/// A planned trajectory (from `plan`): Table 3's lines and the time-sampled reference.
+#[pyclass(frozen, module = "cybercar._cybercar")]
+pub struct Trajectory {
+    inner: CoreTrajectory<f64>,
+    waypoints: Vec<[f64; 3]>,
+    config: PlannerConfig,
+}
+
+impl Trajectory {
+    /// The core trajectory.
+    pub fn core(&self) -> &CoreTrajectory<f64> {
+        &self.inner
+    }
+}
+
+#[pymethods]
+impl Trajectory {
+    /// Table 3's lines, one dict per segment: s (m), t (s), awx, awy, aw (m/s^2).
+    #[getter]
+    fn segments<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .segment_summaries()
+            .map(|s| summary_dict(py, &s))
+            .collect()
+    }
+
+    /// Table 3's total line: s = s_fin (m), t = t_fin (s), r.m.s. awx, awy, aw (m/s^2).
+    #[getter]
+    fn total<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        summary_dict(py, &self.inner.total_summary())
+    }
+
+    /// t_fin, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// s_fin, m.
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+
+    /// The wheelbase l of the steering reference, m.
+    #[getter]
+    fn wheelbase(&self) -> f64 {
+        self.inner.wheelbase()
+    }
+
+    /// The waypoints planned through, (n, 3): x, y (m), theta (rad).
+    #[getter]
+    fn waypoints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        rows_to_array(py, &self.waypoints)
+    }
+
+    /// The planned speed at each waypoint, m/s (0 at both ends).
+    #[getter]
+    fn waypoint_speeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        self.inner
+            .waypoint_speeds()
+            .to_vec()
+            .into_pyarray(py)
+            .into_any()
+    }
+
+    /// The planner options this trajectory was planned with.
+    #[getter]
+    fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        config_to_dict(py, &self.config)
+    }
+
+    /// The reference at time `t` (s); at rest at the first or last pose outside [0, t_fin].
+    fn at(&self, py: Python<'_>, t: f64) -> PyResult<RefSample> {
+        if !t.is_finite() {
+            return Err(Failure::Plan(format!("t must be finite, got {t}")).into_pyerr(py));
+        }
+        guarded(py, || Ok(self.inner.sample(t).into()))
+    }
+
+    /// The path point closest to (x, y) in m, by a search of the whole path.
+    fn closest_point(&self, py: Python<'_>, x: f64, y: f64) -> PyResult<PathPoint> {
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(
+                Failure::Plan(format!("x and y must be finite, got ({x}, {y})")).into_pyerr(py),
+            );
+        }
+        guarded(py, || {
+            Ok(ClosestPointTracker::new(self.inner.path())
+                .relocate(x, y)
+                .into())
+        })
+    }
+
+    /// Every reference signal at 0, dt, 2 dt, ... and t_fin, as float64 arrays keyed t, x, y,
+    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units).
+    fn sample<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyDict>> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(
+                Failure::Plan(format!("dt must be finite and > 0, got {dt}")).into_pyerr(py),
+            );
+        }
+        if self.inner.duration() / dt > MAX_SAMPLES {
+            return Err(Failure::Plan(format!(
+                "dt = {dt} s would give more than {MAX_SAMPLES:e} samples over {} s",
+                self.inner.duration()
+            ))
+            .into_pyerr(py));
+        }
+        let columns = detached(py, || {
+            let it = self.inner.samples(dt);
+            let n = it.len();
+            let mut c: [Vec<f64>; 12] = std::array::from_fn(|_| Vec::with_capacity(n));
+            for r in it {
+                let v = [
+                    r.t,
+                    r.pose.x,
+                    r.pose.y,
+                    r.pose.theta,
+                    r.v,
+                    r.w,
+                    r.curvature,
+                    r.accel_long,
+                    r.accel_lat,
+                    r.w_dot,
+                    r.steering,
+                    r.s,
+                ];
+                for (col, x) in c.iter_mut().zip(v) {
+                    col.push(x);
+                }
+            }
+            Ok(c)
+        })?;
+        let names = [
+            "t",
+            "x",
+            "y",
+            "theta",
+            "v",
+            "w",
+            "curvature",
+            "accel_long",
+            "accel_lat",
+            "w_dot",
+            "steering",
+            "s",
+        ];
+        let d = PyDict::new(py);
+        for (name, col) in names.into_iter().zip(columns) {
+            d.set_item(name, col.into_pyarray(py))?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Trajectory(segments={}, length={:.4} m, duration={:.4} s)",
+            self.inner.segments().len(),
+            self.inner.length(),
+            self.inner.duration()
+        )
+    }
+}
