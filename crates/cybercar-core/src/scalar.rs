@@ -120,7 +120,7 @@ pub trait Real:
 }
 
 macro_rules! float_real {
-    ($t:ty, $sin:path, $cos:path, $tan:path, $atan:path, $atan2:path, $sqrt:path, $pow:path) => {
+    ($t:ty, $sin:path, $cos:path, $sincos:path, $tan:path, $atan:path, $atan2:path, $sqrt:path, $pow:path) => {
         impl Real for $t {
             #[inline]
             fn from_f64(v: f64) -> Self {
@@ -137,6 +137,11 @@ macro_rules! float_real {
             #[inline]
             fn cos(self) -> Self {
                 $cos(self)
+            }
+            #[inline]
+            fn sin_cos(self) -> (Self, Self) {
+                // One range reduction for both (the control laws rotate by every angle they read).
+                $sincos(self)
             }
             #[inline]
             fn tan(self) -> Self {
@@ -178,6 +183,7 @@ float_real!(
     f64,
     libm::sin,
     libm::cos,
+    libm::sincos,
     libm::tan,
     libm::atan,
     libm::atan2,
@@ -188,6 +194,7 @@ float_real!(
     f32,
     libm::sinf,
     libm::cosf,
+    libm::sincosf,
     libm::tanf,
     libm::atanf,
     libm::atan2f,

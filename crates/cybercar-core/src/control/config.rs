@@ -133,7 +133,8 @@ pub struct CarLimits {
     /// Largest |dv_c/dt| of laws that integrate the speed command, m/s^2. Default 5 (Table 4 G peaks
     /// at 7.6 m/s^2 with the polar baseline, so that law is limited there by design).
     pub accel_max: f64,
-    /// Speed floor, m/s: below it the steering law holds the feed-forward angle atan(l kappa_d);
+    /// Speed floor, m/s: below it the steering law holds the feed-forward angle (phi_d of the
+    /// reference, or atan(l kappa) of the path point);
     /// between it and twice it the law is blended in linearly. The laws divide by the measured speed,
     /// which vanishes at the start and end of the trajectory. Default 0.05.
     pub speed_floor: f64,

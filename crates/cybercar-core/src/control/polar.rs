@@ -194,7 +194,7 @@ pub struct PolarOutput<S> {
     pub turn_accel_switching: S,
     /// Turn-rate command w_c, rad/s.
     pub turn_rate: S,
-    /// Feed-forward steering atan(l kappa_d), rad.
+    /// Feed-forward steering: the reference's phi_d, rad.
     pub steering_feedforward: S,
     /// Steering command, rad.
     pub steering: S,
@@ -327,7 +327,8 @@ impl<S: Real> PolarSmc<S> {
         };
         let mut turn_rate = self.state.turn_rate + turn_accel * dt;
 
-        let steering_feedforward = (self.wheelbase * r.curvature).atan();
+        // The reference's phi_d (planned with the same wheelbase): saves an atan per step.
+        let steering_feedforward = r.steering;
         let (law_weight, v_div) = lim.low_speed_blend(v);
         let steering_law = (self.wheelbase * turn_rate / v_div).atan();
         let steering_raw =
