@@ -2,6 +2,8 @@
 //!
 //! Run: `cargo bench --bench control -- --warm-up-time 1 --measurement-time 3`.
 //! Target: the trajectory-tracking step in f64 at most 100 ns.
+// criterion_group! generates an undocumented pub fn.
+#![allow(missing_docs)]
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use cybercar::control::{
     control_point, Cmsmc, CmsmcConfig, CmsmcInput, PathFollowingConfig, PathFollowingInput,
