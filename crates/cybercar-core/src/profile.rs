@@ -113,6 +113,8 @@ pub struct SpeedProfile<S> {
     pub pieces: [Piece<S>; PIECES],
     /// Duration of each piece, s (a fifth of the segment time).
     pub piece_duration: S,
+    /// 1 / `piece_duration`, 1/s.
+    pub inv_piece_duration: S,
     /// Acceleration at the six knots (0 at both ends), m/s^2.
     pub knot_accel: [S; PIECES + 1],
     /// Speed at the six knots, m/s.
@@ -151,6 +153,7 @@ impl<S: Real> SpeedProfile<S> {
         SpeedProfile {
             pieces,
             piece_duration: h,
+            inv_piece_duration: S::one() / h,
             knot_accel: acc,
             knot_speed: speed,
         }
@@ -167,7 +170,7 @@ impl<S: Real> SpeedProfile<S> {
     pub fn piece_at(&self, t: S) -> (usize, S) {
         let h = self.piece_duration;
         let t = t.clamp(S::zero(), self.duration());
-        let q = (t / h).to_f64();
+        let q = (t * self.inv_piece_duration).to_f64();
         let j = if q >= (PIECES - 1) as f64 {
             PIECES - 1
         } else if q > 0.0 {
@@ -237,6 +240,7 @@ impl<S: Real> SpeedProfile<S> {
         SpeedProfile {
             pieces,
             piece_duration: c(self.piece_duration),
+            inv_piece_duration: c(self.inv_piece_duration),
             knot_accel: self.knot_accel.map(c),
             knot_speed: self.knot_speed.map(c),
         }

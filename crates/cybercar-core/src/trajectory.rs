@@ -94,6 +94,12 @@ mod owned {
     pub struct Trajectory<S> {
         path: Path<S>,
         segments: Vec<SegmentPlan<S>>,
+        /// segments[k].t_start, kept apart so the time search touches one small array.
+        t_starts: Vec<S>,
+        /// Segment running at the start of each time bucket (bucket i starts at i / bucket_rate).
+        buckets: Vec<u16>,
+        /// Buckets per second (buckets are at most half the shortest segment long).
+        bucket_rate: S,
         waypoint_speeds: Vec<S>,
         duration: S,
         wheelbase: S,
@@ -114,9 +120,14 @@ mod owned {
                 .last()
                 .map(|s| s.t_start + s.duration())
                 .unwrap_or_default();
+            let t_starts: Vec<S> = segments.iter().map(|s| s.t_start).collect();
+            let (buckets, bucket_rate) = time_buckets(&t_starts, duration);
             Trajectory {
                 path,
                 segments,
+                t_starts,
+                buckets,
+                bucket_rate,
                 waypoint_speeds,
                 duration,
                 wheelbase,
@@ -183,16 +194,23 @@ mod owned {
 
         /// The segment running at time `t` (clamped into the trajectory), by binary search.
         pub fn segment_at(&self, t: S) -> usize {
-            let (mut lo, mut hi) = (0usize, self.segments.len());
-            while hi - lo > 1 {
-                let mid = (lo + hi) / 2;
-                if self.segments[mid].t_start <= t {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
+            // The bucket holding t names the segment running at its start; a bucket is at
+            // most half a segment long, so the segment at t is that one or the next.
+            let ts = &self.t_starts;
+            if ts.is_empty() || self.buckets.is_empty() {
+                return 0;
             }
-            lo
+            let x = (t * self.bucket_rate).to_f64();
+            let b = if x > 0.0 {
+                (x as usize).min(self.buckets.len() - 1)
+            } else {
+                0
+            };
+            let mut k = usize::from(self.buckets[b]);
+            while k + 1 < ts.len() && ts[k + 1] <= t {
+                k += 1;
+            }
+            k
         }
 
         /// Arc length, speed, acceleration and jerk at time `t`, s (clamped: at rest before
@@ -231,7 +249,7 @@ mod owned {
             let (m, curve) = self.local(k, t);
             let u = curve.u_at_arc_length_approx(m.s);
             let p = curve.eval(u);
-            let k_ds = p.dcurvature_ds();
+            let k_ds = p.dcurvature_ds;
             RefSample {
                 t,
                 s: self.path.segments()[k].s_start + m.s,
@@ -281,6 +299,9 @@ mod owned {
             Trajectory {
                 path: self.path.cast(),
                 segments: self.segments.iter().map(|s| s.cast()).collect(),
+                t_starts: self.t_starts.iter().map(|&v| c(v)).collect(),
+                buckets: self.buckets.clone(),
+                bucket_rate: c(self.bucket_rate),
                 waypoint_speeds: self.waypoint_speeds.iter().map(|&v| c(v)).collect(),
                 duration: c(self.duration),
                 wheelbase: c(self.wheelbase),
@@ -293,6 +314,42 @@ mod owned {
                 },
             }
         }
+    }
+
+    /// The time-bucket table of [`Trajectory::segment_at`]: bucket length at most half the
+    /// shortest segment (and at most 4096 buckets beyond that need, for absurd inputs the
+    /// walk in `segment_at` takes over).
+    fn time_buckets<S: Real>(t_starts: &[S], duration: S) -> (Vec<u16>, S) {
+        let n = t_starts.len();
+        let d = duration.to_f64();
+        if n == 0 || d <= 0.0 || n > usize::from(u16::MAX) {
+            return (Vec::new(), S::zero());
+        }
+        let mut shortest = f64::INFINITY;
+        for k in 0..n {
+            let end = if k + 1 < n {
+                t_starts[k + 1].to_f64()
+            } else {
+                d
+            };
+            shortest = shortest.min(end - t_starts[k].to_f64());
+        }
+        let count = if shortest > 0.0 {
+            libm::ceil(2.0 * d / shortest).clamp(1.0, 4096.0) as usize
+        } else {
+            4096
+        };
+        let rate = count as f64 / d;
+        let mut buckets = Vec::with_capacity(count);
+        let mut k = 0usize;
+        for b in 0..count {
+            let t = b as f64 / rate;
+            while k + 1 < n && t_starts[k + 1].to_f64() <= t {
+                k += 1;
+            }
+            buckets.push(k as u16);
+        }
+        (buckets, S::from_f64(rate))
     }
 
     /// Iterator over a trajectory sampled at a fixed period ([`Trajectory::samples`]).

@@ -7,6 +7,8 @@ use crate::scalar::Real;
 /// Number of arc-length knots per segment: the composite quadrature panels, and the table
 /// that brackets arc length -> u.
 pub const ARC_PANELS: usize = 32;
+// The fixed-trip binary search over the knots needs a power of two.
+const _: () = assert!(ARC_PANELS.is_power_of_two());
 
 /// The eta parameters of a quintic G2 segment (Piazzi & Bianco's eta-splines).
 ///
@@ -53,20 +55,10 @@ pub struct CurvePoint<S> {
     pub curvature: S,
     /// d(curvature)/du, 1/m.
     pub dcurvature_du: S,
+    /// d(curvature)/ds, 1/m^2 (0 where ds/du vanishes, which validated segments exclude).
+    pub dcurvature_ds: S,
     /// ds/du = |dp/du|, m.
     pub speed: S,
-}
-
-impl<S: Real> CurvePoint<S> {
-    /// d(curvature)/ds, 1/m^2 (0 where ds/du vanishes, which validated segments exclude).
-    #[inline]
-    pub fn dcurvature_ds(&self) -> S {
-        if self.speed > S::zero() {
-            self.dcurvature_du / self.speed
-        } else {
-            S::zero()
-        }
-    }
 }
 
 /// A quintic polynomial segment p(u) = sum c_i u^i, u in [0, 1], that meets the end poses with
@@ -79,6 +71,13 @@ pub struct QuinticSegment<S> {
     knot_s: [S; ARC_PANELS + 1],
     /// du/ds = 1 / |dp/du| at u = i / ARC_PANELS, 1/m (0 at a cusp).
     knot_du_ds: [S; ARC_PANELS + 1],
+    /// u at arc length s = i * length / ARC_PANELS (an equal-arc-length grid, so that the fast
+    /// inverse needs no search).
+    grid_u: [S; ARC_PANELS + 1],
+    /// du/ds at the points of `grid_u`, 1/m.
+    grid_du_ds: [S; ARC_PANELS + 1],
+    /// Arc length between points of `grid_u`, m, and its inverse, 1/m.
+    grid_step: (S, S),
 }
 
 #[inline]
@@ -141,6 +140,9 @@ impl<S: Real> QuinticSegment<S> {
             cy,
             knot_s: [S::zero(); ARC_PANELS + 1],
             knot_du_ds: [S::zero(); ARC_PANELS + 1],
+            grid_u: [S::zero(); ARC_PANELS + 1],
+            grid_du_ds: [S::zero(); ARC_PANELS + 1],
+            grid_step: (S::zero(), S::zero()),
         };
         let step = S::one() / S::from_f64(ARC_PANELS as f64);
         let mut acc = S::zero();
@@ -156,6 +158,20 @@ impl<S: Real> QuinticSegment<S> {
                 acc += gauss_legendre(a, a + step, |u| seg.speed(u));
                 seg.knot_s[i + 1] = acc;
             }
+        }
+        let ds = acc / S::from_f64(ARC_PANELS as f64);
+        if ds > S::zero() {
+            seg.grid_step = (ds, S::one() / ds);
+        }
+        for i in 0..=ARC_PANELS {
+            let u = seg.u_at_arc_length(S::from_f64(i as f64) * ds);
+            let sp = seg.speed(u);
+            seg.grid_u[i] = u;
+            seg.grid_du_ds[i] = if sp > S::zero() {
+                S::one() / sp
+            } else {
+                S::zero()
+            };
         }
         seg
     }
@@ -210,18 +226,17 @@ impl<S: Real> QuinticSegment<S> {
         let speed = sq.sqrt();
         let cross = dx * ddy - dy * ddx;
         let zero = S::zero();
-        let (curvature, dcurvature_du) = if speed > zero {
-            // One division: 1 / |p'|, then its powers.
+        let (curvature, dcurvature_du, dcurvature_ds) = if speed > zero {
+            // Divisions by |p'|^2 rather than products of powers of 1/|p'|: the small powers
+            // would lose most of their digits in fixed point.
             let inv = S::one() / speed;
-            let inv2 = inv * inv;
-            let inv3 = inv2 * inv;
-            let k = cross * inv3;
+            let k = cross * inv / sq;
             // d/du [cross / |p'|^3] = (x'y''' - y'x''') / |p'|^3 - 3 cross (p'.p'') / |p'|^5.
             let dot = dx * ddx + dy * ddy;
-            let dk = (dx * dddy - dy * dddx) * inv3 - S::from_f64(3.0) * k * dot * inv2;
-            (k, dk)
+            let dk = ((dx * dddy - dy * dddx) * inv - S::from_f64(3.0) * k * dot) / sq;
+            (k, dk, dk * inv)
         } else {
-            (zero, zero)
+            (zero, zero, zero)
         };
         CurvePoint {
             u,
@@ -230,6 +245,7 @@ impl<S: Real> QuinticSegment<S> {
             theta: dy.atan2(dx),
             curvature,
             dcurvature_du,
+            dcurvature_ds,
             speed,
         }
     }
@@ -297,40 +313,43 @@ impl<S: Real> QuinticSegment<S> {
         u
     }
 
-    /// The parameter u at arc length `s` (m) from the knot table and a cubic Hermite
-    /// interpolation only: no iteration, good to about 2e-7 in u on the paper's segments. Used where speed matters more than the last digits (comfort quadrature).
+    /// The parameter u at arc length `s` (m, clamped) by cubic Hermite interpolation on a grid
+    /// of equal arc-length steps (u and du/ds stored at each point): no search, no iteration.
+    /// Good to about 2e-7 in u on the paper's segments (a few micrometres of position). Used
+    /// where speed matters more than the last digits (time sampling, comfort quadrature).
     pub fn u_at_arc_length_approx(&self, s: S) -> S {
-        let s = s.clamp(S::zero(), self.length());
-        let i = self.panel_of(s);
-        let n = S::from_f64(ARC_PANELS as f64);
-        let (lo, hi) = (S::from_f64(i as f64) / n, S::from_f64((i + 1) as f64) / n);
-        hermite_guess(
-            lo,
-            hi,
-            self.knot_s[i],
-            self.knot_s[i + 1],
-            self.knot_du_ds[i],
-            self.knot_du_ds[i + 1],
-            s,
+        let (h, inv_h) = self.grid_step;
+        let x = (s * inv_h).clamp(S::zero(), S::from_f64(ARC_PANELS as f64));
+        let xf = x.to_f64();
+        let i = if xf >= (ARC_PANELS - 1) as f64 {
+            ARC_PANELS - 1
+        } else if xf > 0.0 {
+            xf as usize
+        } else {
+            0
+        };
+        let t = x - S::from_f64(i as f64);
+        hermite(
+            self.grid_u[i],
+            self.grid_u[i + 1],
+            h,
+            self.grid_du_ds[i],
+            self.grid_du_ds[i + 1],
+            t,
         )
     }
 
     /// The panel i with knot_s[i] <= s <= knot_s[i + 1] (binary search over the knots).
     fn panel_of(&self, s: S) -> usize {
-        // Arc length grows nearly in proportion to u (ds/du stays within a small factor of the
-        // chord), so the proportional guess is at most a few panels off: walk from there.
-        let len = self.length().to_f64();
-        let guess = if len > 0.0 {
-            (s.to_f64() / len * ARC_PANELS as f64) as usize
-        } else {
-            0
-        };
-        let mut i = guess.min(ARC_PANELS - 1);
-        while i > 0 && self.knot_s[i] > s {
-            i -= 1;
-        }
-        while i + 1 < ARC_PANELS && self.knot_s[i + 1] < s {
-            i += 1;
+        // Fixed-trip binary search (ARC_PANELS is a power of two): the compiler turns the
+        // comparisons into conditional moves, so no branch mispredicts.
+        let mut i = 0usize;
+        let mut step = ARC_PANELS / 2;
+        while step > 0 {
+            if self.knot_s[i + step] <= s {
+                i += step;
+            }
+            step /= 2;
         }
         i
     }
@@ -403,11 +422,24 @@ impl<S: Real> QuinticSegment<S> {
         for (o, a) in knot_du_ds.iter_mut().zip(&self.knot_du_ds) {
             *o = T::from_f64(a.to_f64());
         }
+        let conv = |a: &[S; ARC_PANELS + 1]| {
+            let mut o = [T::zero(); ARC_PANELS + 1];
+            for (o, a) in o.iter_mut().zip(a) {
+                *o = T::from_f64(a.to_f64());
+            }
+            o
+        };
         QuinticSegment {
             cx: c(&self.cx),
             cy: c(&self.cy),
             knot_s,
             knot_du_ds,
+            grid_u: conv(&self.grid_u),
+            grid_du_ds: conv(&self.grid_du_ds),
+            grid_step: (
+                T::from_f64(self.grid_step.0.to_f64()),
+                T::from_f64(self.grid_step.1.to_f64()),
+            ),
         }
     }
 
@@ -438,6 +470,22 @@ fn knot_index<S: Real>(scaled: S) -> usize {
     } else {
         0
     }
+}
+
+/// Cubic Hermite interpolation of u on a panel [u0, u1] of arc-length width `h` from du/ds
+/// (`m0`, `m1`) at both ends, at the normalised position `t` in [0, 1].
+#[inline]
+fn hermite<S: Real>(u0: S, u1: S, h: S, m0: S, m1: S, t: S) -> S {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let two = S::from_f64(2.0);
+    let three = S::from_f64(3.0);
+    let h00 = two * t3 - three * t2 + S::one();
+    let h10 = t3 - two * t2 + t;
+    let h01 = three * t2 - two * t3;
+    let h11 = t3 - t2;
+    let u = h00 * u0 + h10 * h * m0 + h01 * u1 + h11 * h * m1;
+    u.clamp(u0, u1)
 }
 
 /// Cubic Hermite interpolation of u(s) on [s0, s1] from u and du/ds (`m0`, `m1`) at both ends.

@@ -177,7 +177,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             segment: seg,
             u: p.u,
             offset: cos * (y - p.y) - sin * (x - p.x),
-            dcurvature_ds: p.dcurvature_ds(),
+            dcurvature_ds: p.dcurvature_ds,
         }
     }
 }
