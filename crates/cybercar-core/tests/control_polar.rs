@@ -105,6 +105,7 @@ fn case_strategy() -> impl Strategy<Value = Case> {
                 dv,
                 k_amp,
                 k_phase,
+                rest_to_rest: None,
             },
         })
 }

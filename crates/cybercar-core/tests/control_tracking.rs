@@ -142,6 +142,7 @@ fn case_strategy() -> impl Strategy<Value = Case> {
                 dv,
                 k_amp,
                 k_phase,
+                rest_to_rest: None,
             },
         })
 }
@@ -191,6 +192,7 @@ fn f32_and_fixed_point_agree_with_f64() {
             dv: 0.2,
             k_amp: 0.15,
             k_phase: 0.5,
+            rest_to_rest: None,
         },
     };
     // f32: the run covers about 50 m, where an f32 coordinate's ulp is 3.8e-6 m (2^-18) and an
@@ -217,4 +219,38 @@ fn f32_and_fixed_point_agree_with_f64() {
     // And the run converged, so the comparison covers the transient and the settled loop.
     let last = f64_run.errors.last().unwrap();
     assert!(last.iter().all(|e| e.abs() < 0.01), "{last:?}");
+}
+
+/// The trajectory starts and ends at rest (v_d = 1.5 sin^2(pi t / 30) m/s on a curving path), the
+/// car starts on it at rest: the loop passes through v_r = 0 twice. Below the speed floor the
+/// steering holds phi_d, which is exact on the reference, so the errors stay at the
+/// discretisation level throughout and the car comes to rest on the goal.
+#[test]
+fn rest_to_rest_run_stays_on_the_reference() {
+    let case = Case {
+        e0: [0.0, 0.0, 0.0],
+        v0: 0.0,
+        reference: Reference {
+            v0: 1.5,
+            dv: 0.0,
+            k_amp: 0.15,
+            k_phase: 0.0,
+            rest_to_rest: Some(30.0),
+        },
+    };
+    // 32 s: two seconds at rest after the end.
+    let run = run::<f64>(&case, 32.0);
+    let mut worst = [0.0f64; 3];
+    for e in &run.errors {
+        for i in 0..3 {
+            worst[i] = worst[i].max(e[i].abs());
+        }
+    }
+    println!(
+        "largest |xe|, |ye|, |theta_e|: {worst:?}; last {:?}",
+        run.errors.last()
+    );
+    // A requirement rather than a derived bound: a quarter of Table 4 A's r.m.s. lateral error
+    // (3.9 mm with actuator lags; here the actuators are ideal and only the 10 ms hold remains).
+    assert!(worst.iter().all(|&e| e < 1e-3), "{worst:?}");
 }

@@ -52,8 +52,9 @@
 //! **Singularities.** rho -> 0 (the car over the pole, phi undefined): 1/rho uses
 //! max(rho, [`PolarConfig::rho_min`]) and the output flags it. cos(alpha) -> 0 (the car moving
 //! tangentially about the pole, where v cannot change rho): the divisor is held at
-//! +-[`CarLimits::cos_min`], and the acceleration limit binds; this is where the baseline's
-//! longitudinal acceleration peaks (Table 4 G: 7.6 m/s^2). v -> 0: the steering holds the
+//! +-[`CarLimits::cos_min`], and the acceleration limit binds. The 1/cos(alpha) gain grows there
+//! before the guard, a plausible source of Table 4 G's longitudinal acceleration peaks (7.6 m/s^2),
+//! not a verified one. v -> 0: the steering holds the
 //! feed-forward angle below the speed floor, as for the other car laws. dw_c/dt is limited to
 //! +-[`PolarConfig::turn_accel_max`]; w_c is recomputed from the limited steering angle
 //! (anti-windup).

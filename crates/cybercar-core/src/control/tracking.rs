@@ -31,7 +31,7 @@
 //! The last term of the numerator, k0 sw'(ye) ye' theta_e, is ours: the paper treats sgn(ye) as
 //! piecewise constant, which it is; once sgn is replaced by a saturation (as in the paper's runs) it
 //! has a slope inside the layer, and without the term the reaching law of s2 would not hold there.
-//! It vanishes for [`Switching::Sign`](super::Switching::Sign) and outside the layer.
+//! It vanishes for [`Switching::Sign`] and outside the layer.
 //!
 //! vr', the actual acceleration in Eq. 28, is taken as the commanded one, dv_c/dt of this same
 //! step: with an ideal speed actuator they are equal, and it needs no differentiation of a

@@ -21,16 +21,26 @@ impl Car {
 
 /// A smooth reference with varying speed and curvature (never at rest):
 /// v_d = v0 + dv sin(0.4 t), kappa = k_amp sin(0.25 t + k_phase).
+/// With `rest_to_rest = Some(T)` the speed is instead v0 sin^2(pi t / T): at rest at 0 and T.
 #[derive(Clone, Copy, Debug)]
 pub struct Reference {
     pub v0: f64,
     pub dv: f64,
     pub k_amp: f64,
     pub k_phase: f64,
+    pub rest_to_rest: Option<f64>,
 }
 
 impl Reference {
     pub fn speed(&self, t: f64) -> (f64, f64) {
+        if let Some(duration) = self.rest_to_rest {
+            let a = std::f64::consts::PI / duration;
+            let t = t.clamp(0.0, duration);
+            return (
+                self.v0 * (a * t).sin().powi(2),
+                self.v0 * a * (2.0 * a * t).sin(),
+            );
+        }
         (
             self.v0 + self.dv * (0.4 * t).sin(),
             0.4 * self.dv * (0.4 * t).cos(),
