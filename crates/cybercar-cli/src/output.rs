@@ -50,9 +50,17 @@ impl AtomicFile {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "output".to_string());
-        let tmp = tempfile::Builder::new()
-            .prefix(&format!(".{name}."))
-            .suffix(".tmp")
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // Temporary files are private (0600) by default; the finished output is an ordinary
+        // file (0644, less the umask).
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let tmp = builder
             .tempfile_in(&dir)
             .map_err(|source| OutputError::Create { dir, source })?;
         Ok(AtomicFile {
@@ -146,6 +154,14 @@ mod tests {
         f.file().write_all(b"hello").unwrap();
         f.commit().unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"hello");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(&target).unwrap().permissions().mode() & 0o777;
+            // An ordinary file: owner read-write, readable by others (0644 less the umask).
+            assert_eq!(mode & 0o600, 0o600, "{mode:o}");
+            assert_ne!(mode & 0o044, 0, "not private to the owner: {mode:o}");
+        }
         assert_eq!(entries(dir.path()), vec!["out.bin".to_string()]);
     }
 

@@ -128,7 +128,15 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(draw_err)?;
-    for s in &panel.series {
+    // Commands and other signals first, then real, then desired (dashed) on top, so the
+    // reference stays visible where the lines coincide.
+    let mut order: Vec<&super::Series> = panel.series.iter().collect();
+    order.sort_by_key(|s| match s.kind {
+        SeriesKind::Other(_) => 0,
+        SeriesKind::Real => 1,
+        SeriesKind::Desired => 2,
+    });
+    for s in order {
         let c = colour(s.kind);
         let style = c.stroke_width(2);
         if s.kind == SeriesKind::Desired {
