@@ -1,0 +1,115 @@
+//! `cybercar run --figures` on the real binary: for each built-in scenario kind, every expected
+//! figure exists and is a PNG of the stated size (1200 x 800 px).
+
+use std::path::Path;
+use std::process::Command;
+
+const SIZE: (u32, u32) = (1200, 800);
+const CAR: &[&str] = &[
+    "accelerations.png",
+    "errors.png",
+    "path.png",
+    "steering.png",
+    "velocity.png",
+];
+const AGV: &[&str] = &["direction.png", "errors.png", "motors.png", "velocity.png"];
+
+fn cybercar() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cybercar"))
+}
+
+/// A built-in scenario shortened to `duration_s`, written as TOML into `dir`.
+fn short_scenario(dir: &Path, builtin: &str, duration_s: f64) -> std::path::PathBuf {
+    let text = cybercar_sim::scenario::builtin_source(builtin).expect("built-in scenario");
+    let mut table: toml::Table = text.parse().unwrap();
+    table.insert("duration_s".into(), toml::Value::Float(duration_s));
+    let path = dir.join(format!("{builtin}.toml"));
+    std::fs::write(&path, toml::to_string(&table).unwrap()).unwrap();
+    path
+}
+
+/// Width and height from the IHDR chunk, after checking the PNG signature.
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    (be(&bytes[16..20]), be(&bytes[20..24]))
+}
+
+fn check_figures(builtin: &str, expected: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(tmp.path(), builtin, 12.0);
+    let dir = tmp.path().join("figs");
+    let out = cybercar()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--figures",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{builtin}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names, expected,
+        "{builtin}: exactly the expected figures, no temp files"
+    );
+    for n in expected {
+        let bytes = std::fs::read(dir.join(n)).unwrap();
+        assert_eq!(png_size(&bytes), SIZE, "{builtin}/{n}");
+        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).unwrap();
+        assert_eq!((img.width(), img.height()), SIZE);
+    }
+}
+
+#[test]
+fn car_trajectory_tracking_figures() {
+    check_figures("solea-a", CAR);
+}
+
+#[test]
+fn car_path_following_figures() {
+    check_figures("solea-d", CAR);
+}
+
+#[test]
+fn agv_figures() {
+    check_figures("soysal-fig5", AGV);
+}
+
+#[test]
+fn agv_cascade_figures_add_the_path() {
+    let mut expected: Vec<&str> = AGV.to_vec();
+    expected.push("path.png");
+    expected.sort();
+    check_figures("agv-cascade", &expected);
+}
+
+#[test]
+fn an_unwritable_figure_directory_is_an_error_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let blocker = tmp.path().join("file");
+    std::fs::write(&blocker, b"not a directory").unwrap();
+    let out = cybercar()
+        .args([
+            "run",
+            "solea-a",
+            "--figures",
+            blocker.join("figs").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--figures"), "{err}");
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+}
