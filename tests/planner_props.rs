@@ -34,6 +34,11 @@ fn waypoints(start_heading: f64, legs: &[(f64, f64, f64)]) -> Vec<Pose<f64>> {
     w
 }
 
+/// Random feasible waypoint sets; the failing set itself is what proptest prints (shrunk).
+fn feasible_sets() -> impl Strategy<Value = Vec<Pose<f64>>> {
+    (-3.0..3.0f64, legs()).prop_map(|(h0, legs)| waypoints(h0, &legs))
+}
+
 fn runner() -> TestRunner {
     let config = Config {
         cases: 128,
@@ -47,10 +52,9 @@ fn runner() -> TestRunner {
 #[test]
 fn random_feasible_sets_plan_comfortably_g2_and_finite() {
     runner()
-        .run(&(-3.0..3.0f64, legs()), |(h0, legs)| {
-            let w = waypoints(h0, &legs);
+        .run(&feasible_sets(), |w| {
             let t = plan(&w, &PlannerConfig::default())
-                .map_err(|e| TestCaseError::fail(format!("{e} for {w:?}")))?;
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
             for (k, seg) in t.segments().iter().enumerate() {
                 prop_assert!(seg.comfort.aw < 0.4, "aw_{k} = {}", seg.comfort.aw);
                 prop_assert!(seg.profile.min_speed() >= 0.0, "v < 0 on segment {k}");

@@ -218,6 +218,26 @@ mod owned {
 
     /// Plans a comfortable trajectory through `waypoints` (x, y in m, theta in rad; the vehicle
     /// starts and ends at rest) by the loop of the module docs.
+    ///
+    /// ```
+    /// use cybercar_core::planner::{plan, PlannerConfig, PlanError};
+    /// use cybercar_core::Pose;
+    ///
+    /// let waypoints = [
+    ///     Pose::new(0.0, 0.0, 0.0),
+    ///     Pose::new(12.0, 0.0, 0.0),
+    ///     Pose::new(14.0, 2.0, core::f64::consts::FRAC_PI_2),
+    /// ];
+    /// let traj = plan(&waypoints, &PlannerConfig::default())?;
+    /// assert!(traj.segments().iter().all(|s| s.comfort.aw < 0.4));
+    /// let halfway = traj.sample(0.5 * traj.duration());
+    /// assert!(halfway.v > 0.0 && (halfway.w - halfway.v * halfway.curvature).abs() < 1e-12);
+    /// assert_eq!(traj.sample(traj.duration() + 1.0).v, 0.0);
+    ///
+    /// let err = plan(&waypoints[..1], &PlannerConfig::default()).unwrap_err();
+    /// assert_eq!(err, PlanError::TooFewWaypoints { count: 1 });
+    /// # Ok::<(), PlanError>(())
+    /// ```
     pub fn plan<S: Real>(
         waypoints: &[Pose<S>],
         config: &PlannerConfig,

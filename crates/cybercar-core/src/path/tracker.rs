@@ -28,6 +28,20 @@ pub struct Projection<S> {
 /// independent of the path length (no scan of the whole path), nothing allocates, nothing panics.
 /// A query further than one segment away from the last match may lock onto a local minimum:
 /// call [`relocate`](Self::relocate) (a whole-path scan) after a jump.
+///
+/// ```
+/// # #[cfg(feature = "alloc")] {
+/// use cybercar_core::path::{ClosestPointTracker, Path};
+/// use cybercar_core::Pose;
+///
+/// let ends: [Pose<f64>; 2] = [Pose::new(0.0, 0.0, 0.0), Pose::new(10.0, 0.0, 0.0)];
+/// let path = Path::through(&ends).unwrap();
+/// let mut tracker = ClosestPointTracker::new(&path);
+/// let p = tracker.update(4.0, 0.5); // 0.5 m left of the path at x = 4 m
+/// assert!((p.s - 4.0).abs() < 1e-9 && p.pose.theta.abs() < 1e-12);
+/// assert!((tracker.last().offset - 0.5).abs() < 1e-9);
+/// # }
+/// ```
 #[derive(Clone, Copy, Debug)]
 pub struct ClosestPointTracker<'a, S> {
     segments: &'a [PathSegment<S>],
