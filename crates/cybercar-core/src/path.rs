@@ -75,8 +75,9 @@ mod owned {
     pub const MIN_CHORD_M: f64 = 1e-6;
     /// A segment whose ds/du falls below this fraction of its chord has (nearly) a cusp: the
     /// quintic reverses direction there and its curvature is unbounded. Such a heading
-    /// reversal is rejected. At 0.1 the peak curvature of a joinable hairpin stays within
-    /// about 10^2 / chord.
+    /// reversal is rejected. For scale: a quarter turn has a ratio of 0.71 and a peak
+    /// curvature of 11 / chord; an end heading of 0.9 pi straight ahead has 0.16 and 310 / chord;
+    /// 0.1 corresponds to roughly 800 / chord.
     pub const MIN_SPEED_RATIO: f64 = 0.1;
 
     /// A path: quintic G2 segments laid end to end, evaluated by global arc length.
