@@ -20,7 +20,6 @@ pub fn rows_to_array<'py, const K: usize>(
 
 /// The run as `{"scenario", "vehicle", "time", "channels": {topic: {field: array}},
 /// "planned_path", "waypoints", "metrics"}`; columns move into numpy without a copy.
-#[allow(dead_code)] // TEMP: bound by sim.rs when the runner lands on main
 pub fn runlog_to_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("scenario", &log.scenario)?;

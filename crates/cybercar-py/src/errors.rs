@@ -14,7 +14,6 @@ use pyo3::types::{PyDict, PyTuple, PyType};
 
 /// What went wrong on the Rust side, by who is at fault.
 #[derive(Debug)]
-#[allow(dead_code)] // TEMP: Scenario, Simulation are raised by sim.rs when the runner lands
 pub enum Failure {
     /// The waypoints or planner options cannot give a trajectory.
     Plan(String),
@@ -91,7 +90,7 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
             )?,
             simulation: sub(
                 "SimulationError",
-                "A run failed for a reason that is not its input's.",
+                "A run failed for a reason that is not its input's (e.g. an unreadable file).",
                 false,
             )?,
             base,

@@ -10,6 +10,7 @@ mod control;
 mod convert;
 mod errors;
 mod plan;
+mod sim;
 
 /// Comfortable trajectory planning and sliding-mode tracking control (Rust core).
 #[pymodule]
@@ -22,6 +23,10 @@ fn _cybercar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::Trajectory>()?;
     m.add_class::<plan::RefSample>()?;
     m.add_class::<plan::PathPoint>()?;
+    m.add_function(wrap_pyfunction!(sim::run_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::run_scenario_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::scenario, m)?)?;
     m.add_class::<control::TrackingSmc>()?;
     m.add_class::<control::TrackingOutput>()?;
     m.add_class::<control::PathFollowingSmc>()?;

@@ -11,3 +11,12 @@ def test_stub_matches_module() -> None:
         text=True,
     )
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_package_type_checks_strictly() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "-p", "cybercar"],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr

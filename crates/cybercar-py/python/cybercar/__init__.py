@@ -8,6 +8,10 @@ this package is a thin layer over the extension module ``cybercar._cybercar``.
   reference signal.
 - :class:`TrackingSmc`, :class:`PathFollowingSmc`, :class:`PolarSmc`: the controllers, one
   ``step(...)`` per control period, for loops of your own.
+- :func:`simulate` runs a scenario (a built-in from :func:`scenarios`, a TOML file or a dict like
+  :func:`scenario` returns) and gives a :class:`SimulationResult`: numpy arrays of every logged
+  signal and the metrics ``cybercar run NAME --json`` prints; :func:`sweep` runs many, on any
+  ``concurrent.futures.Executor``.
 
 Errors are :class:`CybercarError` subclasses; those caused by the input (:class:`PlanError`,
 :class:`ScenarioError`, :class:`ConfigError`) are also ``ValueError``.
@@ -32,7 +36,10 @@ from ._cybercar import (
     example_waypoints,
     plan,
     planner_defaults,
+    scenario,
+    scenarios,
 )
+from ._sim import SimulationResult, run_job, simulate, sweep
 
 __all__ = [
     "ConfigError",
@@ -46,6 +53,7 @@ __all__ = [
     "RefSample",
     "ScenarioError",
     "SimulationError",
+    "SimulationResult",
     "TrackingOutput",
     "TrackingSmc",
     "Trajectory",
@@ -53,4 +61,9 @@ __all__ = [
     "example_waypoints",
     "plan",
     "planner_defaults",
+    "run_job",
+    "scenario",
+    "scenarios",
+    "simulate",
+    "sweep",
 ]

@@ -1,6 +1,7 @@
 """Type stubs of the extension module (checked against the build by mypy.stubtest)."""
 
-from typing import Any, Dict, List, Mapping, Sequence, Union, final
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +19,10 @@ __all__ = [
     "Trajectory",
     "RefSample",
     "PathPoint",
+    "run_scenario",
+    "run_scenario_toml",
+    "scenarios",
+    "scenario",
     "TrackingSmc",
     "TrackingOutput",
     "PathFollowingSmc",
@@ -39,6 +44,13 @@ _WaypointsLike = Union[Sequence[Mapping[str, float]], npt.ArrayLike]
 def plan(waypoints: _WaypointsLike, **options: float) -> Trajectory: ...
 def planner_defaults() -> Dict[str, Any]: ...
 def example_waypoints(name: str = "solea") -> npt.NDArray[np.float64]: ...
+
+_ScenarioLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+def run_scenario(scenario: _ScenarioLike, seed: Optional[int] = None) -> Dict[str, Any]: ...
+def run_scenario_toml(text: str, origin: str, seed: Optional[int] = None) -> Dict[str, Any]: ...
+def scenarios() -> List[str]: ...
+def scenario(name: _ScenarioLike) -> Dict[str, Any]: ...
 
 @final
 class Trajectory:

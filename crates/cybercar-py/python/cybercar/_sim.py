@@ -1,0 +1,150 @@
+"""Simulation results as plain, picklable data, and sweeps over any ``concurrent.futures`` executor."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from . import _cybercar
+
+#: What ``simulate`` accepts: a built-in name, a TOML file path, or a dict shaped like the TOML file.
+Scenario = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+@dataclass(eq=False)
+class SimulationResult:
+    """Everything one run produced; every logged signal is a float64 numpy array.
+
+    ``channels["/state"]["x"]`` and ``signals["state.x"]`` are the same array; ``time`` (s) is
+    the common sample instants. ``metrics`` is the dict ``cybercar run NAME --json`` prints
+    (keys as in Table 4; ``None`` where a metric does not apply).
+    """
+
+    scenario: str
+    vehicle: str
+    time: np.ndarray
+    channels: Dict[str, Dict[str, np.ndarray]]
+    planned_path: np.ndarray
+    waypoints: np.ndarray
+    metrics: Dict[str, Optional[float]]
+    seed: Optional[int] = None
+    signals: Dict[str, np.ndarray] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.signals = {"time": self.time}
+        for topic, fields in self.channels.items():
+            for name, column in fields.items():
+                self.signals[f"{topic.lstrip('/')}.{name}"] = column
+
+    def __getstate__(self) -> Dict[str, Any]:
+        # `signals` only re-labels `channels`: rebuilt on unpickling, not sent twice.
+        state = dict(self.__dict__)
+        del state["signals"]
+        return state
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.__post_init__()
+
+    def __repr__(self) -> str:
+        return (
+            f"SimulationResult(scenario={self.scenario!r}, vehicle={self.vehicle!r}, "
+            f"samples={len(self.time)}, signals={len(self.signals)})"
+        )
+
+
+def _result(raw: Dict[str, Any], seed: Optional[int]) -> SimulationResult:
+    return SimulationResult(
+        scenario=raw["scenario"],
+        vehicle=raw["vehicle"],
+        time=raw["time"],
+        channels=raw["channels"],
+        planned_path=raw["planned_path"],
+        waypoints=raw["waypoints"],
+        metrics=raw["metrics"],
+        seed=seed,
+    )
+
+
+def simulate(scenario: Scenario, seed: Optional[int] = None) -> SimulationResult:
+    """Runs a scenario, as ``cybercar run SCENARIO [--seed N]`` does.
+
+    ``scenario`` is a built-in name (see :func:`scenarios`), a path to a TOML scenario file, or a
+    dict of the same shape as the file. ``seed`` overrides the scenario's seed. The GIL is released
+    while the simulation runs, so threads run scenarios in parallel.
+
+    Raises :class:`ScenarioError` for an unknown name or a malformed file or dict,
+    :class:`PlanError` for a path the planner rejects, :class:`ConfigError` for invalid gains.
+    """
+    return _result(_cybercar.run_scenario(scenario, seed), seed)
+
+
+# One unit of work of a sweep: (kind, payload, origin, seed, keep_signals). Plain data only, so it
+# pickles for process pools and cluster executors; a file is read here, so workers need no access.
+_Job = Tuple[str, Any, str, Optional[int], bool]
+
+
+def _job(scenario: Scenario, seed: Optional[int], keep_signals: bool) -> _Job:
+    if isinstance(scenario, Mapping):
+        return ("dict", dict(scenario), "dict", seed, keep_signals)
+    if isinstance(scenario, str) and scenario in _cybercar.scenarios():
+        return ("name", scenario, scenario, seed, keep_signals)
+    path = os.fspath(scenario)
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError:
+        # Let the Rust loader report it with the CLI's message.
+        return ("name", path, path, seed, keep_signals)
+    return ("toml", text, path, seed, keep_signals)
+
+
+def run_job(job: _Job) -> SimulationResult:
+    """Runs one sweep job (public so that executors can import it by name; see :func:`sweep`)."""
+    kind, payload, origin, seed, keep_signals = job
+    if kind == "toml":
+        raw = _cybercar.run_scenario_toml(payload, origin, seed)
+    else:
+        raw = _cybercar.run_scenario(payload, seed)
+    result = _result(raw, seed)
+    if not keep_signals:
+        empty = np.empty(0)
+        result = SimulationResult(
+            scenario=result.scenario,
+            vehicle=result.vehicle,
+            time=empty,
+            channels={},
+            planned_path=result.planned_path,
+            waypoints=result.waypoints,
+            metrics=result.metrics,
+            seed=seed,
+        )
+    return result
+
+
+def sweep(
+    scenarios: Iterable[Scenario],
+    executor: Optional[Executor] = None,
+    *,
+    seeds: Optional[Iterable[Optional[int]]] = None,
+    keep_signals: bool = True,
+) -> List[SimulationResult]:
+    """Runs many scenarios, serially or on any ``concurrent.futures.Executor``.
+
+    Each scenario runs once with its own seed, or, with ``seeds``, once per seed (scenario-major
+    order). Results come back in that order whatever the executor. ``executor`` may be a
+    ``ThreadPoolExecutor`` (the GIL is released while Rust runs), a ``ProcessPoolExecutor``, or a
+    cluster's executor such as ``dask.distributed.Client(...).get_executor()``; ``None`` runs in
+    this thread. ``keep_signals=False`` returns only the metrics (and the path), which keeps large
+    sweeps light to send between processes.
+    """
+    seed_list: List[Optional[int]] = [None] if seeds is None else list(seeds)
+    jobs = [_job(s, seed, keep_signals) for s in scenarios for seed in seed_list]
+    if executor is None:
+        return [run_job(j) for j in jobs]
+    futures = [executor.submit(run_job, j) for j in jobs]
+    return [f.result() for f in futures]

@@ -1,0 +1,143 @@
+//! `run_scenario`, `run_scenario_toml`, `scenarios` and `scenario`: the simulator from Python.
+//! The Python layer (`cybercar.simulate`, `cybercar.sweep`) wraps the plain dicts returned here.
+
+use cybercar_sim::scenario::{builtin_names, Scenario};
+use cybercar_sim::{runner, RunLog, SimError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyMapping, PyString};
+
+use crate::convert::{json_to_py, py_to_json, runlog_to_dict};
+use crate::errors::{detached, Failure};
+
+/// The Python class of a simulator error, by who is at fault.
+fn failure(e: SimError) -> Failure {
+    let msg = e.to_string();
+    #[allow(unreachable_patterns)] // variants added later default to the scenario's fault
+    match e {
+        SimError::Planner(_) => Failure::Plan(msg),
+        SimError::Controller(_) => Failure::Config(msg),
+        SimError::InvalidParameter { .. }
+        | SimError::Parse { .. }
+        | SimError::UnknownScenario(_) => Failure::Scenario(msg),
+        // The file exists but the OS refuses it: the environment's fault, not the scenario's.
+        SimError::Io { .. } => Failure::Simulation(msg),
+        _ => Failure::Scenario(msg),
+    }
+}
+
+fn seed_from(py: Python<'_>, seed: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
+    match seed {
+        None => Ok(None),
+        Some(s) if s.is_none() => Ok(None),
+        Some(s) => s.extract::<u64>().map(Some).map_err(|_| {
+            Failure::Scenario(format!("seed must be an integer in [0, 2^64), got {s}"))
+                .into_pyerr(py)
+        }),
+    }
+}
+
+/// What a scenario argument names, read while holding the GIL.
+enum Source {
+    NameOrPath(String),
+    Toml { text: String, origin: String },
+    Json(serde_json::Value),
+}
+
+fn source_from(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<Source> {
+    if let Ok(s) = scenario.cast::<PyString>() {
+        return Ok(Source::NameOrPath(s.to_string()));
+    }
+    if scenario.cast::<PyMapping>().is_ok() {
+        let v = py_to_json(scenario, "")
+            .map_err(|m| Failure::Scenario(format!("scenario dict: {m}")).into_pyerr(py))?;
+        return Ok(Source::Json(v));
+    }
+    // os.PathLike
+    let os = py.import("os")?;
+    match os.call_method1("fspath", (scenario,)) {
+        Ok(p) => Ok(Source::NameOrPath(p.extract::<String>()?)),
+        Err(_) => Err(Failure::Scenario(format!(
+            "scenario must be a built-in name, a TOML path or a dict, got {}",
+            scenario.get_type().name()?
+        ))
+        .into_pyerr(py)),
+    }
+}
+
+fn load(source: Source) -> Result<Scenario, SimError> {
+    match source {
+        Source::NameOrPath(name) => Scenario::load(&name),
+        Source::Toml { text, origin } => Scenario::from_toml(&text, &origin),
+        Source::Json(v) => {
+            let s: Scenario = serde_json::from_value(v).map_err(|e| SimError::Parse {
+                origin: "dict".to_owned(),
+                message: e.to_string(),
+            })?;
+            s.validate()?;
+            Ok(s)
+        }
+    }
+}
+
+fn run_source(py: Python<'_>, source: Source, seed: Option<u64>) -> PyResult<Bound<'_, PyDict>> {
+    let log: RunLog = detached(py, move || {
+        let mut sc = load(source).map_err(failure)?;
+        if let Some(s) = seed {
+            sc.seed = s;
+        }
+        let mut log = runner::run(&sc).map_err(failure)?;
+        // As `cybercar run --json` prints them: a non-finite metric is null.
+        for v in log.metrics.values_mut() {
+            if v.is_some_and(|x| !x.is_finite()) {
+                *v = None;
+            }
+        }
+        Ok(log)
+    })?;
+    runlog_to_dict(py, log)
+}
+
+/// Runs a scenario (a built-in name, a TOML path, or a dict shaped like the TOML file) with an
+/// optional seed override, the GIL released; returns the run log as plain data.
+#[pyfunction]
+#[pyo3(signature = (scenario, seed = None))]
+pub fn run_scenario<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    seed: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let seed = seed_from(py, seed)?;
+    let source = source_from(py, scenario)?;
+    run_source(py, source, seed)
+}
+
+/// Runs a scenario given as TOML text; `origin` (e.g. the file's path) names it in errors.
+#[pyfunction]
+#[pyo3(signature = (text, origin, seed = None))]
+pub fn run_scenario_toml<'py>(
+    py: Python<'py>,
+    text: String,
+    origin: String,
+    seed: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let seed = seed_from(py, seed)?;
+    run_source(py, Source::Toml { text, origin }, seed)
+}
+
+/// The built-in scenario names, in `cybercar list` order.
+#[pyfunction]
+pub fn scenarios() -> Vec<&'static str> {
+    builtin_names().collect()
+}
+
+/// A scenario (built-in name or TOML path) as the dict `simulate` accepts, every field filled
+/// in: change some and simulate the dict.
+#[pyfunction]
+pub fn scenario<'py>(py: Python<'py>, name: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let source = source_from(py, name)?;
+    let v = detached(py, move || {
+        let sc = load(source).map_err(failure)?;
+        serde_json::to_value(&sc).map_err(|e| Failure::Internal(e.to_string()))
+    })?;
+    json_to_py(py, &v)
+}
