@@ -214,7 +214,16 @@ impl<S: Real> QuinticSegment<S> {
     /// Curvature at u (Eq. 9), 1/m.
     #[inline]
     pub fn curvature(&self, u: S) -> S {
-        self.eval(u).curvature
+        // Only the first two derivatives: no heading (atan2) and no d(curvature)/du.
+        let (dx, ddx, _) = derivs(&self.cx, u);
+        let (dy, ddy, _) = derivs(&self.cy, u);
+        let sq = dx * dx + dy * dy;
+        let speed = sq.sqrt();
+        if speed > S::zero() {
+            (dx * ddy - dy * ddx) / speed / sq
+        } else {
+            S::zero()
+        }
     }
 
     /// Everything at u: position, heading, curvature, d(curvature)/du and ds/du.
