@@ -264,3 +264,25 @@ fn f32_and_fixed_point_evaluation_agree_with_f64() {
         );
     }
 }
+
+#[test]
+fn segment_lookup_agrees_with_a_linear_search() {
+    let t = planned();
+    // A path whose segment times differ by a factor ~100 (0.2 m hops between 20 m legs) and
+    // exceed the bucket cap, next to the paper's.
+    let mut w = vec![cybercar::Pose::new(0.0, 0.0, 0.0)];
+    for i in 1..200 {
+        let last = w.last().unwrap().x;
+        let step = if i % 2 == 0 { 20.0 } else { 0.2 };
+        w.push(cybercar::Pose::new(last + step, 0.0, 0.0));
+    }
+    let uneven = plan(&w, &PlannerConfig::default()).unwrap();
+    for traj in [&t, &uneven] {
+        let starts: Vec<f64> = traj.segments().iter().map(|s| s.t_start).collect();
+        for i in 0..=20_000 {
+            let time = traj.duration() * (i as f64 / 20_000.0) * 1.02 - 0.01 * traj.duration();
+            let want = starts.iter().rposition(|&s| s <= time).unwrap_or(0);
+            assert_eq!(traj.segment_at(time), want, "t = {time}");
+        }
+    }
+}

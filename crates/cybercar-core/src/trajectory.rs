@@ -197,8 +197,12 @@ mod owned {
             // The bucket holding t names the segment running at its start; a bucket is at
             // most half a segment long, so the segment at t is that one or the next.
             let ts = &self.t_starts;
-            if ts.is_empty() || self.buckets.is_empty() {
+            if ts.is_empty() {
                 return 0;
+            }
+            if self.buckets.is_empty() {
+                // No bucket table (more segments than u16 counts): binary search.
+                return ts.partition_point(|&s| s <= t).saturating_sub(1);
             }
             let x = (t * self.bucket_rate).to_f64();
             let b = if x > 0.0 {
@@ -316,9 +320,9 @@ mod owned {
         }
     }
 
-    /// The time-bucket table of [`Trajectory::segment_at`]: bucket length at most half the
-    /// shortest segment (and at most 4096 buckets beyond that need, for absurd inputs the
-    /// walk in `segment_at` takes over).
+    /// The time-bucket table of [`Trajectory::segment_at`]: buckets at most half the shortest
+    /// segment long, but no more than 4096 of them; where that cap makes buckets longer, the
+    /// short forward walk in `segment_at` covers the difference.
     fn time_buckets<S: Real>(t_starts: &[S], duration: S) -> (Vec<u16>, S) {
         let n = t_starts.len();
         let d = duration.to_f64();
