@@ -133,8 +133,7 @@ pub struct CarLimits {
     /// Largest |dv_c/dt| of laws that integrate the speed command, m/s^2. Default 5 (Table 4 G peaks
     /// at 7.6 m/s^2 with the polar baseline, so that law is limited there by design).
     pub accel_max: f64,
-    /// Speed floor, m/s: below it the steering law holds the feed-forward angle (phi_d of the
-    /// reference, or atan(l kappa) of the path point);
+    /// Speed floor, m/s: below it the steering law holds the feed-forward angle atan(l kappa);
     /// between it and twice it the law is blended in linearly. The laws divide by the measured speed,
     /// which vanishes at the start and end of the trajectory. Default 0.05.
     pub speed_floor: f64,
@@ -248,6 +247,19 @@ impl<S: crate::Real> Limits<S> {
             ((v.abs() - self.speed_floor) * self.inv_speed_floor).clamp(S::zero(), S::one());
         let (v_div, _) = Self::away_from_zero(v, self.speed_floor);
         (weight, v_div)
+    }
+
+    /// The steering angle before the limit: the law's angle `law` above twice the speed floor
+    /// (`weight` = 1), else blended with the feed-forward atan(l kappa). Returns (feed-forward,
+    /// angle); the feed-forward is only computed (an atan) when used and is 0 otherwise.
+    #[inline]
+    pub(crate) fn blend_steering(&self, law: S, weight: S, wheelbase: S, curvature: S) -> (S, S) {
+        if weight < S::one() {
+            let feedforward = (wheelbase * curvature).atan();
+            (feedforward, feedforward + weight * (law - feedforward))
+        } else {
+            (S::zero(), law)
+        }
     }
 
     /// A steering angle limited to +-steering_max; a NaN (float only, from a non-finite input)

@@ -157,7 +157,7 @@ pub struct PathFollowingOutput<S> {
     pub law_switching: S,
     /// Steering rate command, rad/s (Eq. 35; 0 without look-ahead).
     pub steering_rate: S,
-    /// Feed-forward steering atan(l kappa), rad.
+    /// Feed-forward steering atan(l kappa) when blended in (law_weight < 1), else 0; rad.
     pub steering_feedforward: S,
     /// Steering command phi_c, rad.
     pub steering: S,
@@ -243,7 +243,6 @@ impl<S: Real> PathFollowingSmc<S> {
         let slope_term = self.k0 * self.surface.slope(e.y) * e.y_dot * e.theta;
         let s = e.y_dot + self.k * e.y + self.k0 * sw_y * e.theta;
         let reach = self.reach.rate(s);
-        let steering_feedforward = (self.wheelbase * input.point.curvature).atan();
         let (law_weight, v_div) = lim.low_speed_blend(v);
         let path_rate = w_r - e.theta_dot;
 
@@ -257,7 +256,12 @@ impl<S: Real> PathFollowingSmc<S> {
             let law_switching = reach * inv_div;
             let turn_rate = law_equivalent + law_switching;
             let steering_law = (self.wheelbase * turn_rate / v_div).atan();
-            let raw = steering_feedforward + law_weight * (steering_law - steering_feedforward);
+            let (steering_feedforward, raw) = lim.blend_steering(
+                steering_law,
+                law_weight,
+                self.wheelbase,
+                input.point.curvature,
+            );
             let steering = lim.steering(raw, steering_feedforward);
             self.state.steering = steering;
             return PathFollowingOutput {
@@ -289,7 +293,14 @@ impl<S: Real> PathFollowingSmc<S> {
             * cos_phi
             * cos_phi
             / v_div;
-        let relax = (steering_feedforward - self.state.steering) * self.inv_relax_time;
+        // Below twice the speed floor, relax towards the feed-forward angle (the atan only then).
+        let (steering_feedforward, relax) = if law_weight < S::one() {
+            let feedforward = (self.wheelbase * input.point.curvature).atan();
+            let relax = (feedforward - self.state.steering) * self.inv_relax_time;
+            (feedforward, relax)
+        } else {
+            (S::zero(), S::zero())
+        };
         let rate_raw = relax + law_weight * (rate_law - relax);
         let rate_raw = if rate_raw.is_finite() {
             rate_raw

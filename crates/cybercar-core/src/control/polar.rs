@@ -195,7 +195,7 @@ pub struct PolarOutput<S> {
     pub turn_accel_switching: S,
     /// Turn-rate command w_c, rad/s.
     pub turn_rate: S,
-    /// Feed-forward steering: the reference's phi_d, rad.
+    /// Feed-forward steering atan(l kappa_d) when blended in (law_weight < 1), else 0; rad.
     pub steering_feedforward: S,
     /// Steering command, rad.
     pub steering: S,
@@ -328,12 +328,10 @@ impl<S: Real> PolarSmc<S> {
         };
         let mut turn_rate = self.state.turn_rate + turn_accel * dt;
 
-        // The reference's phi_d (planned with the same wheelbase): saves an atan per step.
-        let steering_feedforward = r.steering;
         let (law_weight, v_div) = lim.low_speed_blend(v);
         let steering_law = (self.wheelbase * turn_rate / v_div).atan();
-        let steering_raw =
-            steering_feedforward + law_weight * (steering_law - steering_feedforward);
+        let (steering_feedforward, steering_raw) =
+            lim.blend_steering(steering_law, law_weight, self.wheelbase, r.curvature);
         let steering = lim.steering(steering_raw, steering_feedforward);
         if steering != steering_raw || !turn_rate.is_finite() {
             // Anti-windup: the turn rate the limited steering angle gives.

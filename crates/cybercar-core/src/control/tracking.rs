@@ -39,8 +39,7 @@
 //!
 //! **Singularities.**
 //! - v_r -> 0 (the trajectory starts and ends at rest): Eq. 28 divides by v_r. Below
-//!   [`CarLimits::speed_floor`] the steering holds the feed-forward angle, the reference's phi_d
-//!   (`RefSample::steering`, planned with the same wheelbase as the controller's); between the
+//!   [`CarLimits::speed_floor`] the steering holds the feed-forward angle atan(l kappa_d); between the
 //!   floor and twice it the law is blended in linearly, so the command is continuous in v_r. The
 //!   speed law has no such division and keeps working at rest.
 //! - v_r cos(theta_e) + k0 sw(ye) -> 0 (for ye < 0 at low speed it crosses zero): the divisor is held
@@ -135,8 +134,7 @@ pub struct TrackingState<S> {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackingInput<S> {
     /// The reference at this instant: pose, v_d, w_d, dv_d/dt (`accel_long`), dw_d/dt (`w_dot`) and
-    /// phi_d (`steering`, the feed-forward angle held at low speed; plan it with this controller's
-    /// wheelbase).
+    /// curvature (for the feed-forward steering at low speed).
     pub reference: RefSample<S>,
     /// Measured rear-axle pose.
     pub pose: Pose<S>,
@@ -167,7 +165,7 @@ pub struct TrackingOutput<S> {
     pub turn_rate_equivalent: S,
     /// Reaching (switching) part of the turn-rate command, rad/s.
     pub turn_rate_switching: S,
-    /// Feed-forward steering: the reference's phi_d, rad.
+    /// Feed-forward steering atan(l kappa_d) when blended in (law_weight < 1), else 0; rad.
     pub steering_feedforward: S,
     /// Steering command phi_c after the low-speed blend and the limit, rad.
     pub steering: S,
@@ -268,12 +266,10 @@ impl<S: Real> TrackingSmc<S> {
         let turn_rate_switching = self.reach2.rate(s2) * inv_div;
         let turn_rate = turn_rate_equivalent + turn_rate_switching;
 
-        // The reference's phi_d (planned with the same wheelbase): saves an atan per step.
-        let steering_feedforward = r.steering;
         let (law_weight, v_div) = lim.low_speed_blend(v_r);
         let steering_law = (self.wheelbase * turn_rate / v_div).atan();
-        let steering_raw =
-            steering_feedforward + law_weight * (steering_law - steering_feedforward);
+        let (steering_feedforward, steering_raw) =
+            lim.blend_steering(steering_law, law_weight, self.wheelbase, r.curvature);
         let steering = lim.steering(steering_raw, steering_feedforward);
 
         TrackingOutput {
@@ -332,7 +328,6 @@ mod tests {
         let mut c = TrackingSmc::<f64>::new(&TrackingConfig::default()).unwrap();
         let mut input = at_rest_input();
         input.reference.curvature = 0.2;
-        input.reference.steering = (2.0f64 * 0.2).atan();
         let out = c.step(&input, 0.01);
         assert_eq!(out.law_weight, 0.0);
         assert!((out.steering - (2.0f64 * 0.2).atan()).abs() < 1e-15);
