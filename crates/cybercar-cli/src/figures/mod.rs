@@ -334,22 +334,58 @@ fn direction_figure(log: &RunLog, l: &Lookup) -> Option<Figure> {
     })
 }
 
+/// Role and legend text of a motor torque field: the command (dashed, as the desired torque),
+/// what the motor received after its limit (solid, the real torque), anything else as named.
+fn motor_series_role(name: &str, i: usize) -> (String, SeriesKind) {
+    if name.contains("applied") {
+        ("applied".into(), SeriesKind::Real)
+    } else if name.starts_with("torque") || name.starts_with("tau") {
+        ("command".into(), SeriesKind::Desired)
+    } else {
+        (
+            name.replace("_right", "").replace("_left", ""),
+            SeriesKind::Other(i),
+        )
+    }
+}
+
+/// Soysal's motor commands: one panel per wheel (right, left) with the torque command, the
+/// applied torque and any disturbance torque; signals that stay exactly zero are left out.
 fn motors_figure(log: &RunLog) -> Option<Figure> {
     let ch = log.channel("/command")?;
     let t = &log.time;
-    let mut panels: Vec<Panel> = Vec::new();
-    for (i, (f, col)) in ch.fields.iter().zip(&ch.data).enumerate() {
-        let unit = signals::unit_of(f);
-        let s = series(f, t, col, 1.0, SeriesKind::Other(i));
-        // Motor commands are torques; the outer loop's v and w commands are in velocity.png.
-        if unit != "N m" || s.points.is_empty() {
-            continue;
+    let torques: Vec<(usize, &String, &Vec<f64>)> = ch
+        .fields
+        .iter()
+        .zip(&ch.data)
+        .enumerate()
+        .filter(|(_, (f, col))| {
+            // Motor commands are torques; the outer loop's v and w commands are in velocity.png.
+            signals::unit_of(f) == "N m" && col.iter().any(|v| v.is_finite() && *v != 0.0)
+        })
+        .map(|(i, (f, col))| (i, f, col))
+        .collect();
+    let mut panels = Vec::new();
+    for side in ["right", "left"] {
+        let s: Vec<Series> = torques
+            .iter()
+            .filter(|(_, f, _)| f.contains(side))
+            .map(|(i, f, col)| {
+                let (label, kind) = motor_series_role(f, *i);
+                series(&label, t, col, 1.0, kind)
+            })
+            .collect();
+        if !s.is_empty() {
+            panels.push(panel(&format!("{side} motor"), "torque [N m]", s));
         }
-        let y_desc = format!("command [{unit}]");
-        match panels.iter_mut().find(|p| p.y_desc == y_desc) {
-            Some(p) => p.series.push(s),
-            None => panels.push(panel("motor commands", &y_desc, vec![s])),
-        }
+    }
+    let unsided: Vec<Series> = torques
+        .iter()
+        .filter(|(_, f, _)| !f.contains("right") && !f.contains("left"))
+        .map(|(i, f, col)| series(f, t, col, 1.0, SeriesKind::Other(*i)))
+        .collect();
+    if !unsided.is_empty() {
+        panels.push(panel("motor commands", "torque [N m]", unsided));
     }
     if panels.is_empty() {
         return None;

@@ -138,7 +138,9 @@ fn draw_panel<DB: DrawingBackend>(
     });
     for s in order {
         let c = colour(s.kind);
-        let style = c.stroke_width(2);
+        // Time series are drawn 1 px wide: plotters joins wider polylines with mitres, which
+        // turn every reversal of a chattering signal into a long spike. Smooth x-y paths get 2 px.
+        let style = c.stroke_width(if panel.equal_axes { 2 } else { 1 });
         if s.kind == SeriesKind::Desired {
             chart
                 .draw_series(DashedLineSeries::new(

@@ -52,8 +52,20 @@ fn agv_log() -> RunLog {
             ),
             ch(
                 "/command",
-                &["torque_right", "torque_left"],
-                vec![vec![0.4; n], vec![-0.4; n]],
+                &[
+                    "torque_right",
+                    "torque_left",
+                    "torque_right_applied",
+                    "disturbance_left",
+                    "speed",
+                ],
+                vec![
+                    vec![0.4; n],
+                    vec![-0.4; n],
+                    vec![0.3; n],
+                    vec![0.0; n],
+                    vec![0.5; n],
+                ],
             ),
             ch(
                 "/errors",
@@ -115,9 +127,24 @@ fn agv_runs_get_the_figures_of_soysal() {
         names(&figs),
         vec!["velocity", "direction", "motors", "errors"]
     );
-    let motors = &figs[2].panels[0];
-    assert_eq!(motors.y_desc, "command [N m]");
-    assert_eq!(motors.series.len(), 2);
+    // One panel per wheel; the all-zero disturbance and the speed command are left out.
+    let motors = &figs[2].panels;
+    let titles: Vec<&str> = motors.iter().map(|p| p.title.as_str()).collect();
+    assert_eq!(titles, vec!["right motor", "left motor"]);
+    assert_eq!(motors[0].y_desc, "torque [N m]");
+    let right: Vec<(&str, SeriesKind)> = motors[0]
+        .series
+        .iter()
+        .map(|s| (s.label.as_str(), s.kind))
+        .collect();
+    assert_eq!(
+        right,
+        vec![
+            ("command", SeriesKind::Desired),
+            ("applied", SeriesKind::Real)
+        ]
+    );
+    assert_eq!(motors[1].series.len(), 1);
     let mut with_path = agv_log();
     with_path.planned_path = vec![[0.0, 0.0], [1.0, 1.0]];
     assert_eq!(run_figures(&with_path).unwrap()[0].name, "path");
