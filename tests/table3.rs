@@ -197,16 +197,37 @@ fn reference_sample_is_consistent() {
     assert_eq!(after.v, 0.0);
     assert!((before.pose.x - 3.0).abs() < 1e-9 && (before.pose.y - 7.0).abs() < 1e-9);
     assert!((after.pose.x - 2.0).abs() < 1e-9 && (after.pose.y - 20.0).abs() < 1e-9);
-    // Finite differences: ds/dt = v, dv/dt = accel, dw/dt = w_dot (central, h = 1 ms; error
-    // ~ h^2 times the third derivative, < 1e-6 for these smooth signals).
-    for &time in &[3.0, 20.0, 61.3, 100.0] {
-        let h = 1e-3;
+    // Finite differences (central, h = 1 ms) over the whole trajectory, away from the piece
+    // knots where the jerk jumps (there a central difference of v is off by ~h * jump):
+    // - ds/dt = v: the difference's error is h^2 / 6 * |jerk| (< 0.5 m/s^3): < 1e-7;
+    // - dv/dt = accel: the acceleration is linear within a piece, so only rounding
+    //   (eps * v / h ~ 1e-12) remains: 1e-9;
+    // - dw/dt = w_dot: w_dot is the exact derivative at the exact u, while the samples' u comes
+    //   from the C1 cubic Hermite grid, whose slope du/ds is off by ~1e-5 relative (h^3 error
+    //   term); times dk/ds * v^2 that is ~3e-5 rad/s^2 (measured 2.7e-5): 1e-4.
+    let knots: Vec<f64> = t
+        .segments()
+        .iter()
+        .flat_map(|s| (0..=5).map(move |j| s.t_start + j as f64 * s.profile.piece_duration))
+        .collect();
+    let h = 1e-3;
+    for i in 1..5000 {
+        let time = t.duration() * i as f64 / 5000.0;
+        if knots.iter().any(|&k| (k - time).abs() < 2.0 * h) {
+            continue;
+        }
         let (a, b, c) = (t.sample(time - h), t.sample(time), t.sample(time + h));
-        assert!(((c.s - a.s) / (2.0 * h) - b.v).abs() < 1e-5);
-        assert!(((c.v - a.v) / (2.0 * h) - b.accel_long).abs() < 1e-5);
+        assert!(
+            ((c.s - a.s) / (2.0 * h) - b.v).abs() < 1e-7,
+            "ds/dt at {time}"
+        );
+        assert!(
+            ((c.v - a.v) / (2.0 * h) - b.accel_long).abs() < 1e-9,
+            "dv/dt at {time}"
+        );
         assert!(
             ((c.w - a.w) / (2.0 * h) - b.w_dot).abs() < 1e-4,
-            "w_dot at {time}"
+            "dw/dt at {time}"
         );
     }
 }
