@@ -134,7 +134,9 @@ pub struct PlannerConfig {
     /// above it, the segment with the largest integral of squared acceleration is lengthened
     /// (a step beyond Table 2; see the module docs). Default 0.28: the paper's planned total is
     /// 0.2737, and tracking adds about 0.017 (0.2904 tracked), which must stay under ISO 2631-1's
-    /// 0.315 "not uncomfortable". `f64::INFINITY` turns the step off (Table 2 alone).
+    /// 0.315 "not uncomfortable". A target, not a constraint: once every segment has had
+    /// `max_iterations` lengthenings the plan is returned as it is. `f64::INFINITY` turns the
+    /// step off (Table 2 alone).
     pub aw_total_target: f64,
     /// Lateral acceleration used to cap waypoint speeds at turns, sqrt(this / kmax), m/s^2 (> 0).
     pub lateral_design: f64,
@@ -345,8 +347,8 @@ mod owned {
         ))
     }
 
-    /// Step 6 of Table 2 for every segment in order (see the module docs), from the current
-    /// times and waypoint speeds; both are updated in place.
+    /// Step 4 of the module docs (Table 2's step 6) for every segment in order, from the
+    /// current times and waypoint speeds; both are updated in place.
     fn run_loop<S: Real>(
         path: &Path<S>,
         lengths: &[S],

@@ -1,6 +1,6 @@
 //! One quintic G2 segment between two posed points (Solea & Nunes 2006, Eq. 7-9).
 
-use super::quadrature::{gauss_legendre, gl_node, GL_POINTS};
+use super::quadrature::gauss_legendre;
 use crate::reference::Pose;
 use crate::scalar::Real;
 
@@ -450,21 +450,6 @@ impl<S: Real> QuinticSegment<S> {
                 T::from_f64(self.grid_step.1.to_f64()),
             ),
         }
-    }
-
-    /// Arc length by a composite rule of `panels` panels of 8 Gauss-Legendre nodes (for tests
-    /// and references; [`length`](Self::length) uses [`ARC_PANELS`]).
-    pub fn length_with_panels(&self, panels: usize) -> S {
-        let step = S::one() / S::from_f64(panels.max(1) as f64);
-        let mut acc = S::zero();
-        for i in 0..panels.max(1) {
-            let a = S::from_f64(i as f64) * step;
-            for j in 0..GL_POINTS {
-                let (x, w) = gl_node(a, a + step, j);
-                acc += w * self.speed(x);
-            }
-        }
-        acc
     }
 }
 
