@@ -97,6 +97,7 @@ const CAR_COMMAND: &[&str] = &[
 ];
 const TRACKING_ERRORS: &[&str] = &["xe", "ye", "theta_e"];
 const PATH_ERRORS: &[&str] = &["ye", "theta_e", "ye_rear_axle"];
+/// AGV reference fields; the cascade adds the trajectory's x, y (the first three otherwise).
 const AGV_REFERENCE: &[&str] = &["v", "phi_dot", "phi", "x", "y"];
 const AGV_STATE: &[&str] = &[
     "x",
@@ -118,6 +119,7 @@ const AGV_COMMAND: &[&str] = &[
     "speed",
     "turn_rate",
 ];
+/// AGV error fields; the cascade adds Eq. 13's errors (the first two otherwise).
 const AGV_ERRORS: &[&str] = &["velocity", "direction", "xe", "ye", "theta_e"];
 
 /// The vehicle and its law. One per simulation, never moved in the loop: the size difference of
@@ -238,6 +240,7 @@ impl<'p> Simulation<'p> {
             let mut plant = Agv::new(cfg, dt, sc.substeps)?;
             plant.reset(start_pose);
             let law = AgvLaw::new(&sc, &cfg, plan)?;
+            let cascade = plan.is_some();
             (
                 Rig::Agv {
                     plant,
@@ -245,10 +248,14 @@ impl<'p> Simulation<'p> {
                     next_load: 0,
                     last_speed: 0.0,
                 },
-                ChannelBuf::new("/reference", AGV_REFERENCE, cap),
+                ChannelBuf::new(
+                    "/reference",
+                    &AGV_REFERENCE[..if cascade { 5 } else { 3 }],
+                    cap,
+                ),
                 ChannelBuf::new("/state", AGV_STATE, cap),
                 ChannelBuf::new("/command", AGV_COMMAND, cap),
-                ChannelBuf::new("/errors", AGV_ERRORS, cap),
+                ChannelBuf::new("/errors", &AGV_ERRORS[..if cascade { 5 } else { 2 }], cap),
                 ChannelBuf::new("/controller", CONTROLLER_FIELDS_AGV, cap),
             )
         };
@@ -448,7 +455,8 @@ impl<'p> Simulation<'p> {
                 plant.step(out.torque.0, out.torque.1, dist);
                 if log_now {
                     self.time.push(t);
-                    let (rx, ry) = r.map_or((f64::NAN, f64::NAN), |r| (r.pose.x, r.pose.y));
+                    // Channels carry only the fields that exist (push drops the rest): no NaN fillers.
+                    let (rx, ry) = r.map_or((0.0, 0.0), |r| (r.pose.x, r.pose.y));
                     self.reference
                         .push(&[out.ref_v, out.ref_phi_dot, out.ref_phi, rx, ry]);
                     self.state
@@ -464,13 +472,13 @@ impl<'p> Simulation<'p> {
                         out.ref_v,
                         out.ref_phi_dot,
                     ]);
-                    let nan = f64::NAN;
+                    let none = 0.0;
                     self.errors.push(&[
                         e_v,
                         e_phi,
-                        xe.unwrap_or(nan),
-                        ye.unwrap_or(nan),
-                        the.unwrap_or(nan),
+                        xe.unwrap_or(none),
+                        ye.unwrap_or(none),
+                        the.unwrap_or(none),
                     ]);
                     self.controller.push(&out.terms[..]);
                 }
