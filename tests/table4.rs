@@ -74,3 +74,21 @@ fn same_seed_same_metrics_other_seed_other_metrics() {
     let c = runner::run(&sc).unwrap().metrics;
     assert_ne!(bits(&a), bits(&c));
 }
+
+#[test]
+fn g_against_a_the_papers_finding_does_not_reproduce() {
+    // The paper: G (Chwa's polar SMC) tracks tighter than A with ~25 % more overall r.m.s.
+    // acceleration and 7.6 m/s^2 longitudinal peaks. Here G is the polar baseline after Yang & Kim
+    // (Chwa's laws are not in the seed). Both laws integrate their speed command and drive the same
+    // 0.25 s speed lag and 5 Hz steering servo along the same comfortable reference, so their
+    // accelerations are set by the reference and the actuators and agree within 5 %; the polar
+    // surfaces leave the bearing error phi_e to slow zero dynamics (rate v / rho), so G tracks
+    // looser than A, not tighter. Recorded here so a change that alters the finding is noticed.
+    let (ga, aa) = (
+        metric("G", "overall_rms_accel_m_s2"),
+        metric("A", "overall_rms_accel_m_s2"),
+    );
+    assert!((ga / aa - 1.0).abs() < 0.05, "G {ga} vs A {aa}");
+    assert!(metric("G", "max_longitudinal_accel_m_s2") < 1.0);
+    assert!(metric("G", "max_lateral_error_m") > metric("A", "max_lateral_error_m"));
+}

@@ -39,22 +39,22 @@ impl Default for ActuatorConfig {
 }
 
 impl ActuatorConfig {
-    /// Checks every parameter (names as in the scenario file's `[vehicle]` table).
+    /// Checks every parameter (names as in the scenario file's `[car]` table).
     pub fn validate(&self) -> Result<(), SimError> {
-        positive("vehicle.steering_damping", self.steering_damping)?;
+        positive("car.steering_damping", self.steering_damping)?;
         positive(
-            "vehicle.steering_natural_frequency_rad_s",
+            "car.steering_natural_frequency_rad_s",
             self.steering_natural_frequency_rad_s,
         )?;
-        positive("vehicle.steering_limit_rad", self.steering_limit_rad)?;
+        positive("car.steering_limit_rad", self.steering_limit_rad)?;
         if self.steering_limit_rad >= std::f64::consts::FRAC_PI_2 {
             return Err(SimError::invalid(
-                "vehicle.steering_limit_rad",
+                "car.steering_limit_rad",
                 "must be below pi/2 (tan of the wheel angle must stay finite)",
             ));
         }
-        positive("vehicle.speed_time_constant_s", self.speed_time_constant_s)?;
-        positive("vehicle.speed_limit_m_s", self.speed_limit_m_s)?;
+        positive("car.speed_time_constant_s", self.speed_time_constant_s)?;
+        positive("car.speed_limit_m_s", self.speed_limit_m_s)?;
         Ok(())
     }
 }
@@ -216,9 +216,6 @@ mod tests {
             ..Default::default()
         };
         let e = Actuators::new(cfg, 1e-3).unwrap_err();
-        assert!(
-            e.to_string().contains("vehicle.speed_time_constant_s"),
-            "{e}"
-        );
+        assert!(e.to_string().contains("car.speed_time_constant_s"), "{e}");
     }
 }

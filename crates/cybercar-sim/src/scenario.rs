@@ -503,14 +503,88 @@ pub fn builtin_source(name: &str) -> Option<&'static str> {
     BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
 }
 
+/// "line L, column C: what" from a TOML error's span (1-based, as editors count).
+fn parse_message(e: &toml::de::Error, text: &str) -> String {
+    let what = e.message().trim_end().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            let column = before.len() - line_start + 1;
+            // Name the key of that line when the parser's message does not (type errors).
+            let src = text[line_start..].lines().next().unwrap_or("");
+            let key = src
+                .split_once('=')
+                .map(|(k, _)| k.trim())
+                .filter(|k| !k.is_empty());
+            match key {
+                Some(k) if !what.contains(&format!("`{k}`")) => {
+                    format!("line {line}, column {column}: `{k}`: {what}")
+                }
+                _ => format!("line {line}, column {column}: {what}"),
+            }
+        }
+        None => what,
+    }
+}
+
+/// The 1-based line where a dotted parameter (`car.wheelbase_m`, `disturbances[0].torque_nm`,
+/// `reference.direction.period_s`) is set: its key under its table header, or inside an inline
+/// table of its parent key; else the first line setting a key of that name.
+fn key_line(text: &str, name: &str) -> Option<usize> {
+    let strip = |p: &str| p.split('[').next().unwrap_or("").trim().to_string();
+    let parts: Vec<String> = name.split('.').map(strip).collect();
+    let (key, parent) = parts.split_last()?;
+    let parent = parent.join(".");
+    let sets = |l: &str, k: &str| {
+        l.strip_prefix(k)
+            .is_some_and(|rest| rest.trim_start().starts_with('='))
+    };
+    let mut table = String::new();
+    let mut fallback = None;
+    for (i, raw) in text.lines().enumerate() {
+        let l = raw.trim_start();
+        if l.starts_with('[') {
+            table = l
+                .trim_matches(|c| c == '[' || c == ']' || c == ' ')
+                .to_string();
+            continue;
+        }
+        let inline = parent
+            .rsplit_once('.')
+            .map_or((String::new(), parent.clone()), |(a, b)| {
+                (a.to_string(), b.to_string())
+            });
+        if (table == parent && sets(l, key))
+            || (table == inline.0 && sets(l, &inline.1) && l.contains(&format!("{key} =")))
+        {
+            return Some(i + 1);
+        }
+        if fallback.is_none() && (sets(l, key) || l.contains(&format!(" {key} ="))) {
+            fallback = Some(i + 1);
+        }
+    }
+    fallback
+}
+
 impl Scenario {
     /// Parses and validates TOML; `origin` (a path or built-in name) goes into error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, SimError> {
         let s: Scenario = toml::from_str(text).map_err(|e| SimError::Parse {
             origin: origin.to_string(),
-            message: e.to_string().trim_end().replace('\n', " "),
+            message: parse_message(&e, text),
         })?;
-        s.validate()?;
+        s.validate().map_err(|e| match e {
+            SimError::InvalidParameter { name, reason } => {
+                let reason = match key_line(text, &name) {
+                    Some(line) => format!("{reason} ({origin}, line {line})"),
+                    None => format!("{reason} ({origin})"),
+                };
+                SimError::InvalidParameter { name, reason }
+            }
+            other => other,
+        })?;
         Ok(s)
     }
 
@@ -719,10 +793,13 @@ mod tests {
     }
 
     #[test]
-    fn wrong_type_is_reported_with_its_line() {
+    fn wrong_type_is_reported_with_its_field_and_line() {
         let text = "name = \"x\"\nperiod_s = \"fast\"\n[controller]\nkind = \"cmsmc\"\n";
         let e = Scenario::from_toml(text, "t").unwrap_err().to_string();
-        assert!(e.contains("line 2"), "{e}");
+        assert!(
+            e.contains("line 2, column 12") && e.contains("`period_s`"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -738,7 +815,10 @@ mod tests {
         let base = builtin_source("solea-a").unwrap();
         let bad = base.replace("period_s = 0.001", "period_s = -1.0");
         let e = Scenario::from_toml(&bad, "t").unwrap_err().to_string();
-        assert!(e.contains("period_s") && e.contains("> 0"), "{e}");
+        assert!(
+            e.contains("`period_s`") && e.contains("> 0") && e.contains("t, line 4"),
+            "{e}"
+        );
         let bad = base.replace("kind = \"tracking-smc\"", "kind = \"cmsmc\"");
         let e = Scenario::from_toml(&bad, "t").unwrap_err().to_string();
         assert!(e.contains("controller.kind"), "{e}");

@@ -42,7 +42,7 @@ impl Bicycle {
         period_s: f64,
         substeps: usize,
     ) -> Result<Self, SimError> {
-        positive("vehicle.wheelbase_m", wheelbase_m)?;
+        positive("car.wheelbase_m", wheelbase_m)?;
         positive("period_s", period_s)?;
         if substeps == 0 {
             return Err(SimError::invalid("substeps", "must be at least 1"));
