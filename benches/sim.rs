@@ -37,6 +37,34 @@ fn closed_loop_step(c: &mut Criterion) {
     });
 }
 
+fn parts(c: &mut Criterion) {
+    // The parts of one step, to see where its time goes.
+    let sc = Scenario::builtin("solea-c").expect("built-in");
+    let plan = Plan::for_scenario(&sc).expect("plans").expect("has a path");
+    let mut g = c.benchmark_group("step_parts");
+    let mut t = 20.0;
+    g.bench_function("reference_sample", |b| {
+        b.iter(|| {
+            t = if t > 120.0 { 20.0 } else { t + 1e-3 };
+            black_box(plan.sample(black_box(t)))
+        })
+    });
+    let car = sc.car.expect("car");
+    let mut plant =
+        cybercar::sim::plants::bicycle::Bicycle::new(2.0, car.actuators(), 1e-3, 1).expect("plant");
+    plant.reset(plan.sample(20.0).pose, 1.0, 0.0);
+    let mut k = 0u32;
+    g.bench_function("bicycle_step", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            plant.step(black_box(0.3 * ((k % 100) as f64 * 0.01)), black_box(1.0));
+        })
+    });
+    let mut noise = cybercar::sim::noise::InputNoise::new(&sc.noise, 1e-3, 1).expect("noise");
+    g.bench_function("noise_sample", |b| b.iter(|| black_box(noise.sample())));
+    g.finish();
+}
+
 fn whole_run(c: &mut Criterion) {
     let sc = Scenario::builtin("solea-a").expect("built-in");
     let mut g = c.benchmark_group("whole_run");
@@ -47,5 +75,5 @@ fn whole_run(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, closed_loop_step, whole_run);
+criterion_group!(benches, closed_loop_step, parts, whole_run);
 criterion_main!(benches);

@@ -72,6 +72,31 @@ pub fn limit(x: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// Largest angle step the series below are used for, rad; beyond it the caller recomputes.
+pub const SMALL_ANGLE: f64 = 0.05;
+
+/// sin and cos of `a + d` from those of `a`, for a small step `d` (|d| <= [`SMALL_ANGLE`]):
+/// angle addition with Taylor series of sin d, cos d to d^7 / d^8 (remainder below 4e-17 at 0.05).
+/// Two multiplications instead of a sincos call: the RK4 stages of the kinematics turn the heading
+/// by omega h / 2 at most, a few milliradians.
+#[inline]
+pub fn rotate(sin_a: f64, cos_a: f64, d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    (sin_a * cd + cos_a * sd, cos_a * cd - sin_a * sd)
+}
+
+/// tan(a + d) from t = tan(a), for a small step `d` (|d| <= [`SMALL_ANGLE`]): the addition formula
+/// with tan d to d^9 (remainder below 1e-14 relative at 0.05).
+#[inline]
+pub fn tan_shift(t: f64, d: f64) -> f64 {
+    let d2 = d * d;
+    let td =
+        d * (1.0 + d2 * (1.0 / 3.0 + d2 * (2.0 / 15.0 + d2 * (17.0 / 315.0 + d2 * 62.0 / 2835.0))));
+    (t + td) / (1.0 - t * td)
+}
+
 /// One classical fourth-order Runge-Kutta step of `x' = f(stage, x)` over `h`, where `stage` is 0
 /// at the start, 1 at the midpoint (used twice) and 2 at the end of the step: the caller supplies the
 /// exogenous inputs (e.g. actuator outputs) at those three instants.
@@ -134,6 +159,26 @@ mod tests {
         }
         // 1 s of a 0.25 s lag: 2 (1 - e^-4); exact up to rounding of 1000 steps.
         assert!((x - 2.0 * (1.0 - (-4.0f64).exp())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn small_angle_series_match_libm() {
+        for &a in &[-3.0, -1.0, -0.3, 0.0, 0.4, 1.2, 2.9] {
+            for &d in &[-SMALL_ANGLE, -1e-3, 0.0, 2e-4, 1e-2, SMALL_ANGLE] {
+                let (s, c) = rotate(f64::sin(a), f64::cos(a), d);
+                // A few ulp: the series remainder is below 4e-17 at |d| = 0.05.
+                assert!((s - (a + d).sin()).abs() < 1e-15 && (c - (a + d).cos()).abs() < 1e-15);
+                if a.abs() < 1.3 {
+                    let t = tan_shift(a.tan(), d);
+                    let exact = (a + d).tan();
+                    // Relative: the series remainder (1e-14 at 0.05) plus the division's rounding.
+                    assert!(
+                        (t - exact).abs() < 2e-14 * (1.0 + exact.abs()),
+                        "{a} {d}: {t} {exact}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -13,7 +13,7 @@ use cybercar_core::{wrap_angle, Pose};
 
 use crate::actuators::{ActuatorConfig, Actuators};
 use crate::error::{positive, SimError};
-use crate::integrate::rk4;
+use crate::integrate::{rk4, rotate, tan_shift, SMALL_ANGLE};
 
 /// Default wheelbase, m. The paper does not give l. Fig. 9's steering peaks of about +-55 deg on the
 /// 2 m-radius quarter turns of the Solea path need atan(l * kappa_max) ~ 55 deg; the planned quintic
@@ -32,6 +32,9 @@ pub struct Bicycle {
     yaw_rate: f64,
     steering_cmd: f64,
     speed_cmd: f64,
+    /// The wheel angle whose tangent is cached, rad, and that tangent.
+    tan_angle: f64,
+    tan_value: f64,
 }
 
 impl Bicycle {
@@ -57,6 +60,8 @@ impl Bicycle {
             yaw_rate: 0.0,
             steering_cmd: 0.0,
             speed_cmd: 0.0,
+            tan_angle: 0.0,
+            tan_value: 0.0,
         })
     }
 
@@ -66,7 +71,9 @@ impl Bicycle {
         self.act.reset(steering, speed);
         self.steering_cmd = self.act.steering();
         self.speed_cmd = speed;
-        self.yaw_rate = speed * self.act.steering().tan() / self.wheelbase;
+        self.tan_angle = self.act.steering();
+        self.tan_value = self.tan_angle.tan();
+        self.yaw_rate = speed * self.tan_value / self.wheelbase;
     }
 
     /// Advances one control period with the commands held (steering rad, speed m/s), after
@@ -79,20 +86,40 @@ impl Bicycle {
         let l = self.wheelbase;
         for _ in 0..self.substeps {
             let st = self.act.advance(sc, vc);
-            let (tan, v) = (
-                [
-                    st.steering[0].tan(),
-                    st.steering[1].tan(),
-                    st.steering[2].tan(),
-                ],
-                st.speed,
-            );
+            let v = st.speed;
+            // tan of the wheel angle at the three RK4 instants: from the cached start value by the
+            // addition formula (the servo moves milliradians per sub-step); libm after a jump. The
+            // chained rounding is a random walk of ~1e-16 per step: ~1e-13 after 10^6 steps.
+            let t0 = if (st.steering[0] - self.tan_angle).abs() <= SMALL_ANGLE {
+                tan_shift(self.tan_value, st.steering[0] - self.tan_angle)
+            } else {
+                st.steering[0].tan()
+            };
+            let shift = |to: f64| {
+                let d = to - st.steering[0];
+                if d.abs() <= SMALL_ANGLE {
+                    tan_shift(t0, d)
+                } else {
+                    to.tan()
+                }
+            };
+            let tan = [t0, shift(st.steering[1]), shift(st.steering[2])];
+            self.tan_angle = st.steering[2];
+            self.tan_value = tan[2];
+            // One sincos per sub-step: the stages' headings differ from the start by ~omega h.
+            let theta0 = self.q[2];
+            let (s0, c0) = theta0.sin_cos();
             self.q = rk4(self.q, self.h, |k, q| {
-                let (s, c) = q[2].sin_cos();
+                let d = q[2] - theta0;
+                let (s, c) = if d.abs() <= SMALL_ANGLE {
+                    rotate(s0, c0, d)
+                } else {
+                    q[2].sin_cos()
+                };
                 [v[k] * c, v[k] * s, v[k] * tan[k] / l]
             });
         }
-        self.yaw_rate = self.act.speed() * self.act.steering().tan() / l;
+        self.yaw_rate = self.act.speed() * self.tan_value / l;
     }
 
     /// Pose with heading wrapped to (-pi, pi].
