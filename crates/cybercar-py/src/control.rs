@@ -1,4 +1,5 @@
-//! The controllers as Python classes: `TrackingSmc`, `PathFollowingSmc`, `PolarSmc`.
+//! The controllers as Python classes: `TrackingSmc`, `PathFollowingSmc`, `PolarSmc`, and
+//! Soysal's `Cmsmc` and `SwitchingSmc` for the AGV (2 channels, 3 states).
 //!
 //! Each is built from keyword arguments named as the fields of its Rust config (the same
 //! defaults), and `step(...)` runs one control period of the core law and returns its output
@@ -6,10 +7,11 @@
 //! law itself (about 100 ns in Rust).
 
 use cybercar_core::control::{
+    Cmsmc as CoreCmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput as CoreCmsmcOutput,
     PathFollowingConfig, PathFollowingInput, PathFollowingOutput as CorePfOutput,
     PathFollowingSmc as CorePf, PolarConfig, PolarOutput as CorePolarOutput, PolarSmc as CorePolar,
-    TrackingConfig, TrackingInput, TrackingOutput as CoreTrackingOutput,
-    TrackingSmc as CoreTracking,
+    SwitchingSmc as CoreSwitchingSmc, SwitchingSmcInput, TrackingConfig, TrackingInput,
+    TrackingOutput as CoreTrackingOutput, TrackingSmc as CoreTracking,
 };
 use cybercar_core::Pose;
 use pyo3::prelude::*;
@@ -57,6 +59,12 @@ trait PyRepr {
 impl PyRepr for f64 {
     fn py_repr(&self) -> String {
         format!("{self:?}")
+    }
+}
+
+impl PyRepr for (f64, f64) {
+    fn py_repr(&self) -> String {
+        format!("({:?}, {:?})", self.0, self.1)
     }
 }
 
@@ -443,5 +451,152 @@ impl PolarSmc {
             steering,
         };
         guarded(py, || Ok(PolarOutput::from(&self.inner.step(&input, dt))))
+    }
+}
+
+/// Soysal's AGV: 2 channels (wheel torques T_R, T_L), 3 states (v, phi', phi).
+const N: usize = 2;
+/// States of Soysal's AGV model.
+const NX: usize = 3;
+
+fn pair(a: [f64; N]) -> (f64, f64) {
+    (a[0], a[1])
+}
+
+output_class! {
+    /// One period of `Cmsmc` or `SwitchingSmc`: the sliding variable eps = G (x_r - x) and the
+    /// terms of the command, per channel (N m for Soysal's torques).
+    CmsmcOutput from CoreCmsmcOutput<f64, N>, |o| {
+        /// Sliding variable eps, per channel.
+        eps: (f64, f64) = pair(o.eps),
+        /// Equivalent control, per channel.
+        u_equivalent: (f64, f64) = pair(o.u_equivalent),
+        /// Switching part, per channel.
+        u_switching: (f64, f64) = pair(o.u_switching),
+        /// The command after the limits, per channel.
+        u: (f64, f64) = pair(o.u),
+        /// A limit was active on some channel.
+        limited: bool = o.limited,
+    }
+}
+
+/// The `CmsmcConfig` from keyword arguments: `g` (2 x 3), `b` (3 x 2), `d`, `rho`, `u_max` (2
+/// each), `period` (s) are required; `switching` defaults to "sign" and `max_condition` to 1e6,
+/// as the Rust docs state.
+fn cmsmc_config(
+    py: Python<'_>,
+    what: &str,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<CmsmcConfig<N, NX>> {
+    let filled = PyDict::new(py);
+    filled.set_item("switching", "sign")?;
+    filled.set_item("max_condition", 1e6)?;
+    if let Some(k) = kwargs {
+        filled.update(k.as_mapping())?;
+    }
+    build(py, what, Some(&filled))
+}
+
+fn check_vector(py: Python<'_>, name: &str, v: &[f64]) -> PyResult<()> {
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(x) => {
+            Err(Failure::Config(format!("step: {name} must be finite, got {x}")).into_pyerr(py))
+        }
+        None => Ok(()),
+    }
+}
+
+/// Soysal's continuous-mode SMC (Eq. 29) for the AGV's 2 torques and 3 states (v, phi', phi):
+/// u(k) = u(k-1) + (GB)^-1 [D sat(eps(k) / rho) + (eps(k) - eps(k-1)) / T]. The period T is
+/// `period`, fixed at construction.
+#[pyclass(module = "cybercar._cybercar")]
+pub struct Cmsmc {
+    config: CmsmcConfig<N, NX>,
+    inner: CoreCmsmc<f64, N, NX>,
+}
+
+#[pymethods]
+impl Cmsmc {
+    #[new]
+    #[pyo3(signature = (**config))]
+    fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let config = cmsmc_config(py, "Cmsmc", config)?;
+        let inner = guarded(py, || {
+            CoreCmsmc::new(&config).map_err(|e| Failure::Config(e.to_string()))
+        })?;
+        Ok(Cmsmc { config, inner })
+    }
+
+    /// The full configuration.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        config_dict(py, &self.config)
+    }
+
+    /// Starts from the command `u` (2 values, limited), with no previous eps.
+    fn reset(&mut self, u: [f64; N]) {
+        self.inner.reset(u);
+    }
+
+    /// One period: the reference state x_r and the measured state x, 3 values each.
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        reference: [f64; NX],
+        state: [f64; NX],
+    ) -> PyResult<CmsmcOutput> {
+        check_vector(py, "reference", &reference)?;
+        check_vector(py, "state", &state)?;
+        let input = CmsmcInput { reference, state };
+        guarded(py, || Ok(CmsmcOutput::from(&self.inner.step(&input))))
+    }
+}
+
+/// Soysal's discontinuous SMC (Eq. 21-22) with the same configuration as `Cmsmc`; needs the
+/// model terms d(G x_r)/dt and G f(x).
+#[pyclass(module = "cybercar._cybercar")]
+pub struct SwitchingSmc {
+    config: CmsmcConfig<N, NX>,
+    inner: CoreSwitchingSmc<f64, N, NX>,
+}
+
+#[pymethods]
+impl SwitchingSmc {
+    #[new]
+    #[pyo3(signature = (**config))]
+    fn new(py: Python<'_>, config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let config = cmsmc_config(py, "SwitchingSmc", config)?;
+        let inner = guarded(py, || {
+            CoreSwitchingSmc::new(&config).map_err(|e| Failure::Config(e.to_string()))
+        })?;
+        Ok(SwitchingSmc { config, inner })
+    }
+
+    /// The full configuration.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        config_dict(py, &self.config)
+    }
+
+    /// One period: x_r and x (3 values each), d(G x_r)/dt and the model's G f(x) (2 each).
+    fn step(
+        &self,
+        py: Python<'_>,
+        reference: [f64; NX],
+        state: [f64; NX],
+        reference_rate: [f64; N],
+        drift: [f64; N],
+    ) -> PyResult<CmsmcOutput> {
+        check_vector(py, "reference", &reference)?;
+        check_vector(py, "state", &state)?;
+        check_vector(py, "reference_rate", &reference_rate)?;
+        check_vector(py, "drift", &drift)?;
+        let input = SwitchingSmcInput {
+            reference,
+            state,
+            reference_rate,
+            drift,
+        };
+        guarded(py, || Ok(CmsmcOutput::from(&self.inner.step(&input))))
     }
 }

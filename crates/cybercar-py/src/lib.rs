@@ -33,5 +33,8 @@ fn _cybercar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PathFollowingOutput>()?;
     m.add_class::<control::PolarSmc>()?;
     m.add_class::<control::PolarOutput>()?;
+    m.add_class::<control::Cmsmc>()?;
+    m.add_class::<control::SwitchingSmc>()?;
+    m.add_class::<control::CmsmcOutput>()?;
     Ok(())
 }

@@ -123,3 +123,63 @@ def test_bad_step_inputs(traj: cybercar.Trajectory) -> None:
         ctrl.step(r, 0.0, 0.0, 0.0, math.nan, 0.0, DT)
     with pytest.raises(TypeError):
         ctrl.step("not a reference", 0.0, 0.0, 0.0, 0.0, 0.0, DT)  # type: ignore[arg-type]
+
+
+# Soysal's AGV laws with a plain design: G = [[1, 0, 0], [0, 1, lambda]], B = [[a, a], [b, -b], [0, 0]].
+LAMBDA, A, B = 2.0, 0.5, 1.5
+AGV = dict(
+    g=[[1.0, 0.0, 0.0], [0.0, 1.0, LAMBDA]],
+    b=[[A, A], [B, -B], [0.0, 0.0]],
+    d=[2.0, 4.0],
+    rho=[0.1, 0.2],
+    period=0.001,
+    u_max=[10.0, 10.0],
+)
+
+
+def test_cmsmc_first_step_is_the_switching_term() -> None:
+    ctrl = cybercar.Cmsmc(**AGV)
+    assert ctrl.config["switching"] == "sign" and ctrl.config["max_condition"] == 1e6
+    ref, x = [1.0, 0.2, 0.1], [0.95, 0.0, 0.0]
+    out = ctrl.step(ref, x)
+    g, b = np.array(AGV["g"]), np.array(AGV["b"])
+    eps = g @ (np.array(ref) - np.array(x))
+    np.testing.assert_allclose(out.eps, eps, rtol=1e-15, atol=1e-15)  # G (x_r - x), f64 rounding
+    # First period: no eps(k-1) (taken equal to eps(k)) and u(k-1) = 0, so u is the switching
+    # part (GB)^-1 D sat(eps / rho) of Eq. 29 alone.
+    expected = np.linalg.solve(g @ b, np.array(AGV["d"]) * np.clip(eps / np.array(AGV["rho"]), -1, 1))
+    np.testing.assert_allclose(out.u_switching, expected, rtol=1e-12)
+    assert out.u_equivalent == (0.0, 0.0)
+    np.testing.assert_allclose(out.u, expected, rtol=1e-12)
+    assert out.limited is False
+
+
+def test_switching_smc_uses_the_model_terms() -> None:
+    ctrl = cybercar.SwitchingSmc(**AGV)
+    x = [1.0, 0.0, 0.0]
+    out = ctrl.step(x, x, [0.3, 0.0], [0.1, 0.0])  # on the surface: sgn(0) = 0
+    g, b = np.array(AGV["g"]), np.array(AGV["b"])
+    np.testing.assert_allclose(out.u_equivalent, np.linalg.solve(g @ b, [0.2, 0.0]), rtol=1e-12)
+    assert out.u_switching == (0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"d": [2000.0, 4.0]}, r"period \* d / rho must lie in \(0, 2\)"),
+        ({"b": [[A, A], [A, A], [0.0, 0.0]]}, "G B is singular"),
+        ({"rho": [0.1, -0.2]}, "rho must be greater than zero"),
+        ({"g": [[1.0, 0.0], [0.0, 1.0]]}, "g"),
+    ],
+)
+def test_cmsmc_bad_config(change: dict, match: str) -> None:
+    with pytest.raises(cybercar.ConfigError, match=match):
+        cybercar.Cmsmc(**dict(AGV, **change))
+
+
+def test_cmsmc_needs_its_design() -> None:
+    with pytest.raises(cybercar.ConfigError, match="missing field `g`"):
+        cybercar.Cmsmc()
+    ctrl = cybercar.Cmsmc(**AGV)
+    with pytest.raises(cybercar.ConfigError, match="state must be finite"):
+        ctrl.step([0.0, 0.0, 0.0], [0.0, math.inf, 0.0])

@@ -6,8 +6,9 @@ this package is a thin layer over the extension module ``cybercar._cybercar``.
 - :func:`plan` plans a trajectory (Solea & Nunes 2006, Table 2) and returns a :class:`Trajectory`
   with Table 3's lines (``.segments``, ``.total``) and ``.sample(dt)``, numpy arrays of every
   reference signal.
-- :class:`TrackingSmc`, :class:`PathFollowingSmc`, :class:`PolarSmc`: the controllers, one
-  ``step(...)`` per control period, for loops of your own.
+- :class:`TrackingSmc`, :class:`PathFollowingSmc`, :class:`PolarSmc` (the car) and
+  :class:`Cmsmc`, :class:`SwitchingSmc` (Soysal's AGV): the controllers, one ``step(...)`` per
+  control period, for loops of your own.
 - :func:`simulate` runs a scenario (a built-in from :func:`scenarios`, a TOML file or a dict like
   :func:`scenario` returns) and gives a :class:`SimulationResult`: numpy arrays of every logged
   signal and the metrics ``cybercar run NAME --json`` prints; :func:`sweep` runs many, on any
@@ -18,6 +19,8 @@ Errors are :class:`CybercarError` subclasses; those caused by the input (:class:
 """
 
 from ._cybercar import (
+    Cmsmc,
+    CmsmcOutput,
     ConfigError,
     CybercarError,
     PathFollowingOutput,
@@ -29,6 +32,7 @@ from ._cybercar import (
     RefSample,
     ScenarioError,
     SimulationError,
+    SwitchingSmc,
     TrackingOutput,
     TrackingSmc,
     Trajectory,
@@ -42,6 +46,8 @@ from ._cybercar import (
 from ._sim import SimulationResult, run_job, simulate, sweep
 
 __all__ = [
+    "Cmsmc",
+    "CmsmcOutput",
     "ConfigError",
     "CybercarError",
     "PathFollowingOutput",
@@ -54,6 +60,7 @@ __all__ = [
     "ScenarioError",
     "SimulationError",
     "SimulationResult",
+    "SwitchingSmc",
     "TrackingOutput",
     "TrackingSmc",
     "Trajectory",

@@ -29,6 +29,9 @@ __all__ = [
     "PathFollowingOutput",
     "PolarSmc",
     "PolarOutput",
+    "Cmsmc",
+    "SwitchingSmc",
+    "CmsmcOutput",
 ]
 
 __version__: str
@@ -316,3 +319,38 @@ class PolarSmc:
         steering: float,
         dt: float,
     ) -> PolarOutput: ...
+
+@final
+class CmsmcOutput:
+    @property
+    def eps(self) -> tuple[float, float]: ...
+    @property
+    def u_equivalent(self) -> tuple[float, float]: ...
+    @property
+    def u_switching(self) -> tuple[float, float]: ...
+    @property
+    def u(self) -> tuple[float, float]: ...
+    @property
+    def limited(self) -> bool: ...
+    def to_dict(self) -> Dict[str, Union[tuple[float, float], bool]]: ...
+
+@final
+class Cmsmc:
+    def __new__(cls, **config: Any) -> Cmsmc: ...
+    @property
+    def config(self) -> Dict[str, Any]: ...
+    def reset(self, u: Sequence[float]) -> None: ...
+    def step(self, reference: Sequence[float], state: Sequence[float]) -> CmsmcOutput: ...
+
+@final
+class SwitchingSmc:
+    def __new__(cls, **config: Any) -> SwitchingSmc: ...
+    @property
+    def config(self) -> Dict[str, Any]: ...
+    def step(
+        self,
+        reference: Sequence[float],
+        state: Sequence[float],
+        reference_rate: Sequence[float],
+        drift: Sequence[float],
+    ) -> CmsmcOutput: ...
