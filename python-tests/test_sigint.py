@@ -47,9 +47,12 @@ def test_sigint_leaves_a_complete_file_or_none(cybercar_bin, tmp_path):
         if proc.returncode == 0:
             assert names == ["run.mcap"] and complete(target), (fraction, names)
         else:
-            # Interrupted: exit 130 (128 + SIGINT), nothing at the target, no temp file.
-            assert proc.returncode == 130, (fraction, proc.returncode, err)
-            assert b"interrupted" in err
+            # Interrupted: exit 130 (128 + SIGINT), nothing at the target, no temp file. A signal
+            # that beats the handler's installation at start-up ends the process by default
+            # (-SIGINT), before any file could exist.
+            assert proc.returncode in (130, -signal.SIGINT), (fraction, proc.returncode, err)
+            if proc.returncode == 130:
+                assert b"interrupted" in err
             assert names == [], (fraction, names)
             interrupted += 1
     assert interrupted >= 1, "at least the early signals must land during the run"
