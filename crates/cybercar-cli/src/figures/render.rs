@@ -140,7 +140,9 @@ fn draw_panel<DB: DrawingBackend>(
         let c = colour(s.kind);
         // Time series are drawn 1 px wide: plotters joins wider polylines with mitres, which
         // turn every reversal of a chattering signal into a long spike. Smooth x-y paths get 2 px.
-        let style = c.stroke_width(if panel.equal_axes { 2 } else { 1 });
+        // The reference (desired) is smooth: 2 px dashes keep it visible over the real line.
+        let wide = panel.equal_axes || s.kind == SeriesKind::Desired;
+        let style = c.stroke_width(if wide { 2 } else { 1 });
         if s.kind == SeriesKind::Desired {
             chart
                 .draw_series(DashedLineSeries::new(
