@@ -80,7 +80,7 @@ fn load(source: Source) -> Result<Scenario, SimError> {
 }
 
 fn run_source(py: Python<'_>, source: Source, seed: Option<u64>) -> PyResult<Bound<'_, PyDict>> {
-    let log: RunLog = detached(py, move || {
+    let (log, used_seed): (RunLog, u64) = detached(py, move || {
         let mut sc = load(source).map_err(failure)?;
         if let Some(s) = seed {
             sc.seed = s;
@@ -92,13 +92,16 @@ fn run_source(py: Python<'_>, source: Source, seed: Option<u64>) -> PyResult<Bou
                 *v = None;
             }
         }
-        Ok(log)
+        Ok((log, sc.seed))
     })?;
-    runlog_to_dict(py, log)
+    let out = runlog_to_dict(py, log)?;
+    out.set_item("seed", used_seed)?;
+    Ok(out)
 }
 
 /// Runs a scenario (a built-in name, a TOML path, or a dict shaped like the TOML file) with an
-/// optional seed override, the GIL released; returns the run log as plain data.
+/// optional seed override, the GIL released; returns the run log as plain data (with the seed
+/// the run used).
 #[pyfunction]
 #[pyo3(signature = (scenario, seed = None))]
 pub fn run_scenario<'py>(

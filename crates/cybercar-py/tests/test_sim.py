@@ -33,6 +33,7 @@ def test_metrics_equal_the_cli(solea_a: cybercar.SimulationResult) -> None:
     assert cli["scenario"] == solea_a.scenario == "solea-a"
     # Same Rust run, deterministic, and JSON prints f64 round-trip exactly: identical.
     assert solea_a.metrics == cli["metrics"]
+    assert solea_a.seed == cybercar.scenario("solea-a")["seed"]  # the file's own seed
 
 
 def test_seed_override_equals_the_cli() -> None:

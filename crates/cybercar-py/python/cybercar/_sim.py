@@ -20,7 +20,8 @@ class SimulationResult:
     """Everything one run produced; every logged signal is a float64 numpy array.
 
     ``channels["/state"]["x"]`` and ``signals["state.x"]`` are the same array; ``time`` (s) is
-    the common sample instants. ``metrics`` is the dict ``cybercar run NAME --json`` prints
+    the common sample instants; ``seed`` the noise seed the run used (the scenario's own unless
+    overridden). ``metrics`` is the dict ``cybercar run NAME --json`` prints
     (keys as in Table 4; ``None`` where a metric does not apply).
     """
 
@@ -31,7 +32,7 @@ class SimulationResult:
     planned_path: np.ndarray
     waypoints: np.ndarray
     metrics: Dict[str, Optional[float]]
-    seed: Optional[int] = None
+    seed: int
     signals: Dict[str, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -57,7 +58,7 @@ class SimulationResult:
         )
 
 
-def _result(raw: Dict[str, Any], seed: Optional[int]) -> SimulationResult:
+def _result(raw: Dict[str, Any]) -> SimulationResult:
     return SimulationResult(
         scenario=raw["scenario"],
         vehicle=raw["vehicle"],
@@ -66,7 +67,7 @@ def _result(raw: Dict[str, Any], seed: Optional[int]) -> SimulationResult:
         planned_path=raw["planned_path"],
         waypoints=raw["waypoints"],
         metrics=raw["metrics"],
-        seed=seed,
+        seed=raw["seed"],
     )
 
 
@@ -80,7 +81,7 @@ def simulate(scenario: Scenario, seed: Optional[int] = None) -> SimulationResult
     Raises :class:`ScenarioError` for an unknown name or a malformed file or dict,
     :class:`PlanError` for a path the planner rejects, :class:`ConfigError` for invalid gains.
     """
-    return _result(_cybercar.run_scenario(scenario, seed), seed)
+    return _result(_cybercar.run_scenario(scenario, seed))
 
 
 # One unit of work of a sweep: (kind, payload, origin, seed, keep_signals). Plain data only, so it
@@ -110,7 +111,7 @@ def run_job(job: _Job) -> SimulationResult:
         raw = _cybercar.run_scenario_toml(payload, origin, seed)
     else:
         raw = _cybercar.run_scenario(payload, seed)
-    result = _result(raw, seed)
+    result = _result(raw)
     if not keep_signals:
         empty = np.empty(0)
         result = SimulationResult(
@@ -121,7 +122,7 @@ def run_job(job: _Job) -> SimulationResult:
             planned_path=result.planned_path,
             waypoints=result.waypoints,
             metrics=result.metrics,
-            seed=seed,
+            seed=result.seed,
         )
     return result
 
