@@ -123,3 +123,21 @@ fn unknown_scenario_exits_2() {
         "{err}"
     );
 }
+
+#[test]
+fn table4_json_has_every_case_and_the_paper() {
+    let (code, out, err) = cybercar(&["table4", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    for case in ["A", "B", "C", "D", "E", "F", "G"] {
+        let m = v["cases"][case]
+            .as_object()
+            .unwrap_or_else(|| panic!("case {case}"));
+        assert!(m["overall_rms_accel_m_s2"].as_f64().unwrap() > 0.0);
+    }
+    // The paper's values keyed as the reference file's "metrics" object: metric -> case.
+    assert_eq!(v["paper"]["overall_rms_accel_m_s2"]["A"], 0.2904);
+    assert!(v["paper"]["max_longitudinal_error_m"]["D"].is_null());
+    // Path following has no longitudinal error: null in ours too.
+    assert!(v["cases"]["D"]["max_longitudinal_error_m"].is_null());
+}

@@ -140,7 +140,9 @@ impl InputNoise {
     #[inline]
     pub fn sample(&mut self) -> (f64, f64) {
         if let Some(normal) = self.normal {
-            if self.count % self.hold_steps == 0 {
+            // `count` counts down the periods left of the held sample (no division in the loop).
+            if self.count == 0 {
+                self.count = self.hold_steps;
                 let mut draw = || normal.sample(&mut self.rng);
                 self.current = match self.entry {
                     NoiseEntry::Steering => (draw(), 0.0),
@@ -151,7 +153,7 @@ impl InputNoise {
                     }
                 };
             }
-            self.count += 1;
+            self.count -= 1;
         }
         self.current
     }

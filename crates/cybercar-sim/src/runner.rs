@@ -163,6 +163,7 @@ pub struct Simulation<'p> {
     k: u64,
     steps: u64,
     dt: f64,
+    log_countdown: usize,
 }
 
 impl<'p> Simulation<'p> {
@@ -278,6 +279,7 @@ impl<'p> Simulation<'p> {
             k: 0,
             steps,
             dt,
+            log_countdown: 0,
         })
     }
 
@@ -298,7 +300,13 @@ impl<'p> Simulation<'p> {
             return false;
         }
         let t = self.k as f64 * self.dt;
-        let log_now = self.k % self.sc.log_decimation as u64 == 0;
+        // A countdown instead of k % decimation: no division in the loop.
+        let log_now = self.log_countdown == 0;
+        self.log_countdown = if log_now {
+            self.sc.log_decimation - 1
+        } else {
+            self.log_countdown - 1
+        };
         match &mut self.rig {
             Rig::Car {
                 plant,
