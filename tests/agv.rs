@@ -130,3 +130,22 @@ fn cascade_tracks_the_solea_trajectory() {
     let e = get(&m, "max_lateral_error_m");
     assert!(e <= 0.1, "max lateral error {e} m");
 }
+
+#[test]
+fn load_change_mid_run_is_rejected_by_the_controller() {
+    // 17 kg -> 30 kg at 4 s (cargo put on the moving AGV): the run differs from the unloaded one,
+    // and its errors stay below twice those of the unloaded run.
+    let sc = Scenario::builtin("soysal-fig5").unwrap();
+    let base = run(&sc);
+    let mut loaded = sc.clone();
+    loaded.loads = vec![cybercar::sim::scenario::LoadChange {
+        time_s: 4.0,
+        mass_kg: 30.0,
+    }];
+    let m = run(&loaded);
+    for k in ["rms_velocity_error_m_s", "rms_direction_error_rad"] {
+        let (b, l) = (get(&base, k), get(&m, k));
+        assert!(l != b, "{k}: the load change had no effect");
+        assert!(l < 2.0 * b, "{k}: loaded {l} vs {b}");
+    }
+}

@@ -212,6 +212,27 @@ mod tests {
     }
 
     #[test]
+    fn measurement_noise_has_its_own_stream() {
+        // Switching measurement noise on must not change the input disturbance sequence.
+        let with = NoiseConfig {
+            position_std_m: 0.1,
+            heading_std_rad: 0.01,
+            ..NoiseConfig::paper()
+        };
+        let mut a = InputNoise::new(&NoiseConfig::paper(), 1e-3, 9).unwrap();
+        let mut b = InputNoise::new(&with, 1e-3, 9).unwrap();
+        let mut spread = 0.0f64;
+        for _ in 0..1000 {
+            assert_eq!(a.measurement(), (0.0, 0.0, 0.0));
+            let (x, _, th) = b.measurement();
+            spread = spread.max(x.abs() / 0.1).max(th.abs() / 0.01);
+            assert_eq!(a.sample(), b.sample());
+        }
+        // 1000 Gaussian draws reach beyond one standard deviation.
+        assert!(spread > 1.0);
+    }
+
+    #[test]
     fn rejects_negative_variance() {
         let cfg = NoiseConfig {
             variance: -1.0,

@@ -83,7 +83,8 @@ impl Bicycle {
         let (sc, vc) = self.act.saturate(steering_cmd, speed_cmd);
         self.steering_cmd = sc;
         self.speed_cmd = vc;
-        let l = self.wheelbase;
+        // One division per step instead of one per RK4 stage.
+        let inv_l = 1.0 / self.wheelbase;
         for _ in 0..self.substeps {
             let st = self.act.advance(sc, vc);
             let v = st.speed;
@@ -116,10 +117,10 @@ impl Bicycle {
                 } else {
                     q[2].sin_cos()
                 };
-                [v[k] * c, v[k] * s, v[k] * tan[k] / l]
+                [v[k] * c, v[k] * s, v[k] * tan[k] * inv_l]
             });
         }
-        self.yaw_rate = self.act.speed() * self.tan_value / l;
+        self.yaw_rate = self.act.speed() * self.tan_value * inv_l;
     }
 
     /// Pose with heading wrapped to (-pi, pi].
