@@ -542,6 +542,18 @@ impl Trajectory {
         Ok(d)
     }
 
+    /// Pickles as `functools.partial(plan, **options)(waypoints)`: unpickling re-plans, which is
+    /// deterministic, so the copy equals the original.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+        let plan_fn = py.import("cybercar._cybercar")?.getattr("plan")?;
+        let partial = py.import("functools")?.getattr("partial")?;
+        let remake = partial.call((plan_fn,), Some(&config_to_dict(py, &self.config)?))?;
+        Ok((remake, (rows_to_array(py, &self.waypoints)?,)))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Trajectory(segments={}, length={:.4} m, duration={:.4} s)",

@@ -183,3 +183,13 @@ def test_bad_sample_period(dt: float) -> None:
 def test_unknown_example() -> None:
     with pytest.raises(cybercar.PlanError, match="unknown example `fig9`"):
         cybercar.example_waypoints("fig9")
+
+
+def test_trajectory_pickles_to_an_equal_plan() -> None:
+    import pickle
+
+    traj = cybercar.plan(cybercar.example_waypoints(), wheelbase=1.5)
+    back = pickle.loads(pickle.dumps(traj))
+    assert back.segments == traj.segments and back.total == traj.total
+    assert back.options == traj.options and back.wheelbase == 1.5
+    np.testing.assert_array_equal(back.sample(0.5)["x"], traj.sample(0.5)["x"])
