@@ -82,8 +82,13 @@ pub const SMALL_ANGLE: f64 = 0.05;
 #[inline]
 pub fn rotate(sin_a: f64, cos_a: f64, d: f64) -> (f64, f64) {
     let d2 = d * d;
-    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    // Products with the reciprocals (folded at compile time), not divisions: six divisions per call
+    // were most of a plant step. The terms they scale are below 4e-4 of the result, so the changed
+    // rounding (half an ulp of a term) is far below an ulp of sin or cos.
+    let sd = d * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
+    let cd = 1.0
+        - d2 * 0.5
+            * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
     (sin_a * cd + cos_a * sd, cos_a * cd - sin_a * sd)
 }
 

@@ -237,12 +237,14 @@ impl<S: Real> QuinticSegment<S> {
         let zero = S::zero();
         let (curvature, dcurvature_du, dcurvature_ds) = if speed > zero {
             // Divisions by |p'|^2 rather than products of powers of 1/|p'|: the small powers
-            // would lose most of their digits in fixed point.
+            // would lose most of their digits in fixed point. The quotients by |p'|^2 do not wait
+            // for the square root, so they run beside it: the dependency chain to the curvature
+            // is sqrt, one division, one product (it was sqrt and two divisions).
             let inv = S::one() / speed;
-            let k = cross * inv / sq;
+            let k = cross / sq * inv;
             // d/du [cross / |p'|^3] = (x'y''' - y'x''') / |p'|^3 - 3 cross (p'.p'') / |p'|^5.
             let dot = dx * ddx + dy * ddy;
-            let dk = ((dx * dddy - dy * dddx) * inv - S::from_f64(3.0) * k * dot) / sq;
+            let dk = (dx * dddy - dy * dddx) / sq * inv - S::from_f64(3.0) * k * (dot / sq);
             (k, dk, dk * inv)
         } else {
             (zero, zero, zero)
@@ -326,6 +328,7 @@ impl<S: Real> QuinticSegment<S> {
     /// of equal arc-length steps (u and du/ds stored at each point): no search, no iteration.
     /// Good to about 2e-7 in u on the paper's segments (a few micrometres of position). Used
     /// where speed matters more than the last digits (time sampling, comfort quadrature).
+    #[inline]
     pub fn u_at_arc_length_approx(&self, s: S) -> S {
         let (h, inv_h) = self.grid_step;
         let x = (s * inv_h).clamp(S::zero(), S::from_f64(ARC_PANELS as f64));

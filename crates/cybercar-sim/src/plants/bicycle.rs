@@ -91,14 +91,21 @@ impl Bicycle {
             // tan of the wheel angle at the three RK4 instants: from the cached start value by the
             // addition formula (the servo moves milliradians per sub-step); libm after a jump. The
             // chained rounding is a random walk of ~1e-16 per step: ~1e-13 after 10^6 steps.
-            let t0 = if (st.steering[0] - self.tan_angle).abs() <= SMALL_ANGLE {
-                tan_shift(self.tan_value, st.steering[0] - self.tan_angle)
+            // The sub-step starts where the last one ended, so the shift is exactly 0 and
+            // tan_shift(t, 0) = t exactly: skip its division (and likewise for a wheel at rest).
+            let d0 = st.steering[0] - self.tan_angle;
+            let t0 = if d0 == 0.0 {
+                self.tan_value
+            } else if d0.abs() <= SMALL_ANGLE {
+                tan_shift(self.tan_value, d0)
             } else {
                 st.steering[0].tan()
             };
             let shift = |to: f64| {
                 let d = to - st.steering[0];
-                if d.abs() <= SMALL_ANGLE {
+                if d == 0.0 {
+                    t0
+                } else if d.abs() <= SMALL_ANGLE {
                     tan_shift(t0, d)
                 } else {
                     to.tan()
@@ -112,7 +119,11 @@ impl Bicycle {
             let (s0, c0) = theta0.sin_cos();
             self.q = rk4(self.q, self.h, |k, q| {
                 let d = q[2] - theta0;
-                let (s, c) = if d.abs() <= SMALL_ANGLE {
+                // The first stage is at theta0 itself (d = 0 exactly), where rotate would return
+                // (s0, c0) exactly: skip it.
+                let (s, c) = if d == 0.0 {
+                    (s0, c0)
+                } else if d.abs() <= SMALL_ANGLE {
                     rotate(s0, c0, d)
                 } else {
                     q[2].sin_cos()
