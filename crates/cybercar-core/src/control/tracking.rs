@@ -339,9 +339,30 @@ mod tests {
         // The law's inlined copy of Eq. 13/14 must be the shared one exactly (same operations in
         // the same order), and its sin/cos those of theta_e: exact equality, no tolerance.
         let cases = [
-            (Pose::new(20.0, 7.5, 0.3), Pose::new(19.97, 7.53, 0.31), 1.2, 0.12, 1.19, 0.11),
-            (Pose::new(-3.0, 4.0, 3.1), Pose::new(-2.0, 4.5, -3.1), 0.0, 0.0, 0.4, -0.2),
-            (Pose::new(0.0, 0.0, -1.5), Pose::new(1.0, -2.0, 1.6), 2.0, -0.5, 0.0, 0.0),
+            (
+                Pose::new(20.0, 7.5, 0.3),
+                Pose::new(19.97, 7.53, 0.31),
+                1.2,
+                0.12,
+                1.19,
+                0.11,
+            ),
+            (
+                Pose::new(-3.0, 4.0, 3.1),
+                Pose::new(-2.0, 4.5, -3.1),
+                0.0,
+                0.0,
+                0.4,
+                -0.2,
+            ),
+            (
+                Pose::new(0.0, 0.0, -1.5),
+                Pose::new(1.0, -2.0, 1.6),
+                2.0,
+                -0.5,
+                0.0,
+                0.0,
+            ),
         ];
         for (d, a, v_d, w_d, v_r, w_r) in cases {
             let (e, sin_e, cos_e) = error_with_trig(&d, &a, v_d, w_d, v_r, w_r);
