@@ -74,6 +74,12 @@ fn within<S: Real>(x: S, lo: f64, hi: f64) -> bool {
     x.is_finite() && x >= lo && x <= hi
 }
 
+/// Every term finite. `within` alone cannot see a NaN inside a law: `Real::clamp` maps NaN to the
+/// low bound, so the unclamped terms are checked too.
+fn all_finite<S: Real>(terms: &[S]) -> bool {
+    terms.iter().all(|t| t.to_f64().is_finite())
+}
+
 fn check_tracking<S: Real>(
     r: &RefSample<f64>,
     pose: &Pose<f64>,
@@ -99,6 +105,26 @@ fn check_tracking<S: Real>(
         );
         prop_assert!(within(out.accel, -lim.accel_max, lim.accel_max), "{out:?}");
         prop_assert!(within(out.speed, lim.speed_min, lim.speed_max), "{out:?}");
+        let e = out.error;
+        prop_assert!(
+            all_finite(&[
+                e.x,
+                e.y,
+                e.theta,
+                e.x_dot,
+                e.y_dot,
+                e.theta_dot,
+                out.s1,
+                out.s2,
+                out.accel_equivalent,
+                out.accel_switching,
+                out.turn_rate_equivalent,
+                out.turn_rate_switching,
+                out.steering_feedforward,
+                out.law_weight,
+            ]),
+            "{out:?}"
+        );
     }
     Ok(())
 }
@@ -128,6 +154,22 @@ fn check_polar<S: Real>(
         prop_assert!(within(out.accel, -lim.accel_max, lim.accel_max), "{out:?}");
         prop_assert!(within(out.speed, lim.speed_min, lim.speed_max), "{out:?}");
         prop_assert!(out.turn_rate.is_finite(), "{out:?}");
+        prop_assert!(
+            all_finite(&[
+                out.rho_e,
+                out.phi_e,
+                out.theta_e,
+                out.s1,
+                out.s2,
+                out.accel_equivalent,
+                out.accel_switching,
+                out.turn_accel_equivalent,
+                out.turn_accel_switching,
+                out.steering_feedforward,
+                out.law_weight,
+            ]),
+            "{out:?}"
+        );
     }
     Ok(())
 }
@@ -172,6 +214,22 @@ fn check_path<S: Real>(
                 -lim.steering_rate_max,
                 lim.steering_rate_max
             ),
+            "{out:?}"
+        );
+        let e = out.error;
+        prop_assert!(
+            all_finite(&[
+                e.y,
+                e.theta,
+                e.y_dot,
+                e.theta_dot,
+                e.s_dot,
+                out.s,
+                out.law_equivalent,
+                out.law_switching,
+                out.steering_feedforward,
+                out.law_weight,
+            ]),
             "{out:?}"
         );
     }
@@ -290,6 +348,11 @@ fn check_agv<S: Real>(
         for (i, lim) in cfg.u_max.iter().enumerate() {
             prop_assert!(within(out.u[i], -lim, *lim), "{out:?}");
             prop_assert!(within(sw.u[i], -lim, *lim), "{sw:?}");
+        }
+        for o in [&out, &sw] {
+            prop_assert!(all_finite(&o.eps), "{o:?}");
+            prop_assert!(all_finite(&o.u_equivalent), "{o:?}");
+            prop_assert!(all_finite(&o.u_switching), "{o:?}");
         }
     }
     Ok(())
