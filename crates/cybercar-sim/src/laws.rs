@@ -96,6 +96,14 @@ pub const PATH_FOLLOWING_FIELDS: &[&str] = &[
     "theta_e",
 ];
 
+// Every law logs exactly TERMS controller terms under these names (ChannelBuf::push zips them).
+const _: () = assert!(
+    CONTROLLER_FIELDS_AGV.len() == TERMS
+        && TRACKING_FIELDS.len() == TERMS
+        && POLAR_FIELDS.len() == TERMS
+        && PATH_FOLLOWING_FIELDS.len() == TERMS
+);
+
 /// The core's switching function for a scenario's choice.
 pub fn switching(spec: &ControllerSpec) -> Switching {
     match spec.switching {

@@ -13,14 +13,14 @@ use cybercar_core::control::control_point;
 use cybercar_core::{wrap_angle, Pose, RefSample};
 
 use crate::error::SimError;
-use crate::laws::{AgvLaw, AgvLawInput, CarLaw, CarLawInput, CONTROLLER_FIELDS_AGV};
+use crate::laws::{AgvLaw, AgvLawInput, CarLaw, CarLawInput, CONTROLLER_FIELDS_AGV, TERMS};
 use crate::log::{Channel, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
 use crate::noise::InputNoise;
 use crate::plan::Plan;
 use crate::plants::agv::Agv;
 use crate::plants::bicycle::Bicycle;
-use crate::scenario::{ControllerKind, Scenario};
+use crate::scenario::{ControllerKind, Scenario, MAX_STEPS};
 
 /// Extra simulated time after the trajectory's end (default duration), s: lets errors settle.
 pub const SETTLE_S: f64 = 5.0;
@@ -122,6 +122,16 @@ const AGV_COMMAND: &[&str] = &[
 /// AGV error fields; the cascade adds Eq. 13's errors (the first two otherwise).
 const AGV_ERRORS: &[&str] = &["velocity", "direction", "xe", "ye", "theta_e"];
 
+/// Most values the preallocated log may hold (samples x columns): 5e7 f64, 400 MB.
+pub const MAX_LOG_VALUES: usize = 50_000_000;
+
+/// Upper bound on the logged columns of either vehicle, time included.
+const LOG_COLUMNS: usize = {
+    let car = CAR_REFERENCE.len() + CAR_STATE.len() + CAR_COMMAND.len() + PATH_ERRORS.len();
+    let agv = AGV_REFERENCE.len() + AGV_STATE.len() + AGV_COMMAND.len() + AGV_ERRORS.len();
+    1 + TERMS + if car > agv { car } else { agv }
+};
+
 /// The vehicle and its law. One per simulation, never moved in the loop: the size difference of
 /// the variants costs nothing, a box would cost a pointer chase every step.
 #[derive(Debug)]
@@ -178,8 +188,33 @@ impl<'p> Simulation<'p> {
             (None, Some(p)) => p.duration() + SETTLE_S,
             (None, None) => AGV_DEFAULT_S,
         };
-        let steps = (duration / dt).round().max(1.0) as u64;
+        // The default duration is not checked by `validate`: check the effective step count here,
+        // before anything is allocated for it.
+        let knob = if sc.duration_s.is_some() {
+            "duration_s"
+        } else {
+            "period_s"
+        };
+        let steps_f = (duration / dt).round().max(1.0);
+        if steps_f.is_nan() || steps_f > MAX_STEPS as f64 {
+            return Err(SimError::invalid(
+                knob,
+                format!(
+                    "{steps_f:e} control steps ({duration} s / period_s {dt} s), more than {MAX_STEPS}"
+                ),
+            ));
+        }
+        let steps = steps_f as u64;
         let cap = (steps as usize).div_ceil(sc.log_decimation) + 1;
+        if cap.saturating_mul(LOG_COLUMNS) > MAX_LOG_VALUES {
+            return Err(SimError::invalid(
+                knob,
+                format!(
+                    "{cap} logged samples x {LOG_COLUMNS} columns exceed {MAX_LOG_VALUES} values; \
+                     raise period_s or log_decimation, or shorten duration_s"
+                ),
+            ));
+        }
         let noise = InputNoise::new(&sc.noise, dt, sc.seed)?;
         let first_dist = sc
             .disturbances

@@ -30,6 +30,10 @@ use crate::noise::NoiseConfig;
 use crate::plants::agv::{AgvConfig, Wheel};
 use crate::plants::bicycle::DEFAULT_WHEELBASE_M;
 
+/// Most control steps one run may take (duration / period_s): 2e7, i.e. 5.5 h at 1 ms. Bounds the
+/// preallocated AGV error history (16 bytes a step, <= 320 MB) and the run time.
+pub const MAX_STEPS: u64 = 20_000_000;
+
 /// One simulated run, as read from TOML.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -627,10 +631,10 @@ impl Scenario {
         }
         if let Some(d) = self.duration_s {
             positive("duration_s", d)?;
-            if d / self.period_s > 1e9 {
+            if d / self.period_s > MAX_STEPS as f64 {
                 return Err(SimError::invalid(
                     "duration_s",
-                    "more than 1e9 control steps",
+                    format!("more than {MAX_STEPS} control steps of period_s"),
                 ));
             }
         }

@@ -97,3 +97,43 @@ proptest! {
         check(&sc)?;
     }
 }
+
+/// The parameter an `InvalidParameter` error names (panics on anything else).
+fn invalid_name(r: Result<Simulation<'_>, cybercar_sim::SimError>) -> String {
+    match r {
+        Err(cybercar_sim::SimError::InvalidParameter { name, .. }) => name,
+        Err(e) => panic!("expected InvalidParameter, got {e}"),
+        Ok(_) => panic!("expected InvalidParameter, got a simulation"),
+    }
+}
+
+#[test]
+fn tiny_period_with_default_duration_is_rejected_not_aborted() {
+    // No duration_s: the default AGV duration (15 s) over 1e-12 s is 1.5e13 steps.
+    let mut sc = Scenario::builtin("soysal-fig5").unwrap();
+    sc.duration_s = None;
+    sc.period_s = 1e-12;
+    assert_eq!(invalid_name(Simulation::new(&sc, None)), "period_s");
+    // A car scenario's default duration comes from its plan.
+    let mut sc = Scenario::builtin("solea-a").unwrap();
+    sc.duration_s = None;
+    let plan = Plan::for_scenario(&sc).unwrap();
+    sc.period_s = 1e-12;
+    assert_eq!(
+        invalid_name(Simulation::new(&sc, plan.as_ref())),
+        "period_s"
+    );
+}
+
+#[test]
+fn too_many_steps_or_logged_values_name_duration_s() {
+    let mut sc = Scenario::builtin("soysal-fig5").unwrap();
+    sc.period_s = 1e-3;
+    // 1e5 s at 1 ms: 1e8 steps, over MAX_STEPS.
+    sc.duration_s = Some(1e5);
+    assert_eq!(invalid_name(Simulation::new(&sc, None)), "duration_s");
+    // 1e4 s at 1 ms: 1e7 steps (allowed), but 1e7 samples x ~35 columns exceed MAX_LOG_VALUES.
+    sc.duration_s = Some(1e4);
+    sc.log_decimation = 1;
+    assert_eq!(invalid_name(Simulation::new(&sc, None)), "duration_s");
+}

@@ -251,6 +251,18 @@ impl Agv {
                 "must be at least 1",
             ));
         }
+        if !matches!(cfg.encoder_decoding, 1 | 2 | 4) {
+            return Err(SimError::invalid(
+                "agv.encoder_decoding",
+                format!("must be 1, 2 or 4, got {}", cfg.encoder_decoding),
+            ));
+        }
+        if !(1..=MAX_WINDOW).contains(&cfg.speed_window) {
+            return Err(SimError::invalid(
+                "agv.speed_window",
+                format!("must be 1 to {MAX_WINDOW}, got {}", cfg.speed_window),
+            ));
+        }
         positive("period_s", period_s)?;
         if substeps == 0 {
             return Err(SimError::invalid("substeps", "must be at least 1"));
@@ -346,7 +358,9 @@ impl Agv {
         if self.cfg.quantise {
             // Counts since the start; speed from the counts W periods ago:
             // (count(k) - count(k - W)) * 2 pi / (N T W), N = pulses x decoding per motor turn.
-            let per_turn = (self.cfg.encoder_counts_per_turn * self.cfg.encoder_decoding) as f64;
+            // u64: pulses (u32) x decoding (<= 4) cannot overflow.
+            let per_turn = (u64::from(self.cfg.encoder_counts_per_turn)
+                * u64::from(self.cfg.encoder_decoding)) as f64;
             let rad_per_count = 2.0 * std::f64::consts::PI / per_turn;
             let cr = (self.right.angle / rad_per_count).floor() as i64;
             let cl = (self.left.angle / rad_per_count).floor() as i64;
@@ -457,6 +471,56 @@ mod tests {
             quantise: false,
             ..Default::default()
         }
+    }
+
+    fn invalid_name(cfg: AgvConfig) -> String {
+        match Agv::new(cfg, 1e-3, 1) {
+            Err(SimError::InvalidParameter { name, .. }) => name,
+            other => panic!("expected InvalidParameter, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn encoder_decoding_outside_1_2_4_is_rejected() {
+        for decoding in [0, 3, 8, u32::MAX] {
+            let cfg = AgvConfig {
+                encoder_decoding: decoding,
+                ..Default::default()
+            };
+            assert_eq!(invalid_name(cfg), "agv.encoder_decoding");
+        }
+    }
+
+    #[test]
+    fn speed_window_outside_1_to_max_is_rejected() {
+        for window in [0, MAX_WINDOW + 1, usize::MAX] {
+            let cfg = AgvConfig {
+                speed_window: window,
+                ..Default::default()
+            };
+            assert_eq!(invalid_name(cfg), "agv.speed_window");
+        }
+        let cfg = AgvConfig {
+            speed_window: MAX_WINDOW,
+            ..Default::default()
+        };
+        assert!(Agv::new(cfg, 1e-3, 1).is_ok());
+    }
+
+    #[test]
+    fn huge_pulse_count_gives_finite_measurements() {
+        // u32::MAX pulses x 4 would overflow a u32 product.
+        let cfg = AgvConfig {
+            encoder_counts_per_turn: u32::MAX,
+            ..Default::default()
+        };
+        let mut agv = Agv::new(cfg, 1e-3, 1).unwrap();
+        agv.reset(Pose::new(0.0, 0.0, 0.0));
+        for _ in 0..10 {
+            agv.step(0.3, 0.2, (0.0, 0.0));
+        }
+        let m = agv.measurement();
+        assert!(m.v.is_finite() && m.phi_dot.is_finite() && m.phi.is_finite());
     }
 
     #[test]
