@@ -19,8 +19,8 @@ fn metric(case: &str, key: &str) -> f64 {
 #[test]
 fn a_to_f_are_comfortable() {
     for c in ["A", "B", "C", "D", "E", "F"] {
-        // The paper's claims: ISO 2631-1 "not uncomfortable" (< 0.315 m/s^2 overall) and both
-        // components under the 0.24 m/s^2 of Section 2.
+        // Issue 4 acceptance (the paper's claims): ISO 2631-1 "not uncomfortable" (< 0.315 m/s^2
+        // overall) and both components under the 0.24 m/s^2 of Section 2.
         let aw = metric(c, "overall_rms_accel_m_s2");
         let lat = metric(c, "rms_lateral_accel_m_s2");
         let lon = metric(c, "rms_longitudinal_accel_m_s2");
@@ -34,6 +34,7 @@ fn a_to_f_are_comfortable() {
 
 #[test]
 fn a_tracks_within_the_paper_bounds() {
+    // Issue 4 acceptance (measured 0.0042 m and 0.016 rad).
     assert!(metric("A", "max_lateral_error_m") <= 0.05);
     assert!(metric("A", "max_angular_error_rad") <= 0.1);
 }
@@ -43,14 +44,17 @@ fn b_recovers_the_initial_pose_error_within_25_s() {
     // time_to_converge_s: from then on |x_e| and |y_e| stay below metrics.converge_position_m
     // (0.05 m, the acceptance band).
     let t = metric("B", "time_to_converge_s");
+    // Issue 4 acceptance: within 25 s (measured 15.2 s).
     assert!(t <= 25.0, "B converges after {t} s");
-    // It did start 2 m off in x and y (the paper's xe = -2, ye = 2).
+    // It did start 2 m off in x and y (the paper's xe = -2, ye = 2): 1.99 leaves 0.5 % below the
+    // 2 m offset for rounding (measured 2.0 and 2.10).
     assert!(metric("B", "max_longitudinal_error_m") >= 1.99);
     assert!(metric("B", "max_lateral_error_m") >= 1.99);
 }
 
 #[test]
 fn path_following_lateral_errors() {
+    // Issue 4 acceptance bounds (measured D 0.0042, F 0.011, C 0.018, E 0.018 m).
     for (c, bound) in [("D", 0.1), ("F", 0.1), ("C", 0.15), ("E", 0.15)] {
         let e = metric(c, "max_lateral_error_m");
         assert!(e <= bound, "{c}: max lateral error {e} > {bound}");
@@ -88,6 +92,9 @@ fn g_against_a_the_papers_finding_does_not_reproduce() {
         metric("G", "overall_rms_accel_m_s2"),
         metric("A", "overall_rms_accel_m_s2"),
     );
+    // From measured values: G / A = 1.0007 (0.2786 vs 0.2784 m/s^2); 5 % is the "agree" above,
+    // far from the paper's +25 %. G's longitudinal peak measured 0.43 m/s^2: 1.0 leaves a factor
+    // 2.3 and is far below the paper's 7.6 m/s^2.
     assert!((ga / aa - 1.0).abs() < 0.05, "G {ga} vs A {aa}");
     assert!(metric("G", "max_longitudinal_accel_m_s2") < 1.0);
     assert!(metric("G", "max_lateral_error_m") > metric("A", "max_lateral_error_m"));
