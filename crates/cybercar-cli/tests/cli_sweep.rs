@@ -47,7 +47,8 @@ fn json_has_the_distribution_of_every_metric() {
             m["p95"].as_f64().unwrap(),
             m["max"].as_f64().unwrap(),
         );
-        assert!(m["n"].as_u64().unwrap() <= 6, "{name}");
+        // A metric that applies to case C applies to every run: none was dropped.
+        assert_eq!(m["n"].as_u64().unwrap(), 6, "{name}");
         // Mean and p95 never exceed the maximum (1e-12 relative: rounding of the mean's sum).
         assert!(
             mean <= max * (1.0 + 1e-12) + 1e-300 && p95 <= max,
@@ -124,4 +125,50 @@ fn an_unknown_key_is_an_input_error_naming_it() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("noise.variance=loud"), "{err}");
+}
+
+/// Exit code 2 and a one-line message containing `needle`.
+fn input_error(o: &Output, needle: &str) {
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(needle), "{err}");
+    assert!(o.stdout.is_empty(), "{o:?}");
+}
+
+#[test]
+fn seeds_above_one_million_are_refused() {
+    let o = sweep(&["solea-c", "--seeds", "1000001"], None);
+    input_error(&o, "1000001");
+}
+
+#[test]
+fn seeds_past_u64_max_are_an_input_error() {
+    let max = u64::MAX.to_string();
+    let o = sweep(&["solea-c", "--seeds", "2", "--first-seed", &max], None);
+    input_error(&o, "--first-seed");
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
+    // The last seed itself may be u64::MAX.
+    let o = sweep(
+        &["solea-c", "--seeds", "1", "--first-seed", &max, "--json"],
+        None,
+    );
+    let v: serde_json::Value = serde_json::from_str(&ok(&o)).unwrap();
+    assert_eq!(v["combinations"][0]["runs"], 1);
+}
+
+#[test]
+fn too_many_runs_in_total_are_an_input_error() {
+    // 1 000 000 seeds x 11 values = 11 000 000 runs, above the 10 000 000 bound.
+    let o = sweep(
+        &[
+            "solea-c",
+            "--seeds",
+            "1000000",
+            "--set",
+            "noise.variance=0,1,2,3,4,5,6,7,8,9,10",
+        ],
+        None,
+    );
+    input_error(&o, "10000000 runs");
+    assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
 }

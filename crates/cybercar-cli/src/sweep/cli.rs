@@ -13,10 +13,10 @@ use crate::output::interrupt_flag;
 pub struct SweepArgs {
     /// A built-in scenario name (see `cybercar list`) or a path to a scenario TOML file.
     pub scenario: String,
-    /// Runs per combination, with seeds FIRST_SEED .. FIRST_SEED + N.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Runs per combination, with seeds FIRST_SEED .. FIRST_SEED + N (1 to 1 000 000).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=MAX_SEEDS))]
     pub seeds: u64,
-    /// The first seed.
+    /// The first seed; the last one, FIRST_SEED + N - 1, must fit in a u64.
     #[arg(long, default_value_t = 0)]
     pub first_seed: u64,
     /// Sweep a scenario field by its dotted key, e.g. `--set noise.variance=0,0.05,0.1`
@@ -29,6 +29,36 @@ pub struct SweepArgs {
     /// Print the distributions as CSV.
     #[arg(long)]
     pub csv: bool,
+}
+
+/// The largest `--seeds`.
+pub const MAX_SEEDS: u64 = 1_000_000;
+/// The largest number of runs (combinations x seeds) of one sweep: bounds the job list's memory.
+pub const MAX_RUNS: u64 = 10_000_000;
+
+/// Checks that the seeds FIRST_SEED .. FIRST_SEED + N fit in a u64 and that the sweep's run count
+/// (the product of the `--set` value counts, times N) is at most [`MAX_RUNS`].
+fn check_size(
+    specs: &[super::overrides::SetSpec],
+    seeds: u64,
+    first_seed: u64,
+) -> anyhow::Result<()> {
+    if first_seed.checked_add(seeds.saturating_sub(1)).is_none() {
+        return Err(crate::InputError::from_display(format!(
+            "--first-seed {first_seed} with --seeds {seeds}: the last seed exceeds {}",
+            u64::MAX
+        )));
+    }
+    let runs = specs
+        .iter()
+        .try_fold(seeds, |n, s| n.checked_mul(s.values.len() as u64))
+        .filter(|&n| n <= MAX_RUNS);
+    if runs.is_none() {
+        return Err(crate::InputError::from_display(format!(
+            "--seeds {seeds} times the --set combinations exceeds {MAX_RUNS} runs"
+        )));
+    }
+    Ok(())
 }
 
 /// One run of a sweep: the metrics only (the log keeps one sample, metrics use every step).
@@ -50,6 +80,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         .map(|s| parse_set(s))
         .collect::<Result<Vec<_>, _>>()
         .map_err(crate::InputError::from_display)?;
+    check_size(&specs, args.seeds, args.first_seed)?;
     let mut combos = Vec::new();
     for c in combinations(&specs) {
         let sc = apply(&base, &c).map_err(crate::InputError::from_display)?;

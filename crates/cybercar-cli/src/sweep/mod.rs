@@ -100,7 +100,8 @@ const MAX_ERRORS: usize = 5;
 
 /// Runs `run(scenario, seed)` for every combination and seed in parallel. `progress` shows a bar
 /// on stderr (callers pass whether it is a terminal). Stops early with `Interrupted` when
-/// `cancel` is raised.
+/// `cancel` is raised. The caller checks that `first_seed + seeds - 1` fits in a u64 and that
+/// `combos.len() * seeds` jobs fit in memory (the CLI bounds both).
 pub fn run_sweep<S, F>(
     scenario_name: &str,
     combos: Vec<(Vec<(String, String)>, S)>,
