@@ -3,7 +3,7 @@
 //! "Feasible" here: 2 to 9 waypoints, chords of 3 to 25 m, each heading change at most 90 deg
 //! with the chord pointing roughly along the mean of the two headings (as a driven path would).
 //! On failure proptest prints the (shrunk) failing waypoint set.
-use cybercar::planner::{plan, PlannerConfig};
+use cybercar::planner::{plan, PlanError, PlannerConfig};
 use cybercar::Pose;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -107,12 +107,40 @@ fn any_input_gives_a_plan_or_a_typed_error_never_a_panic() {
     let wp = (coord.clone(), coord, -7.0..7.0f64).prop_map(|(x, y, t)| Pose::new(x, y, t));
     runner()
         .run(&prop::collection::vec(wp, 0..6), |w| {
+            // The defect generated, in the order the planner checks for it.
+            let nan = w.iter().position(|p| p.x.is_nan() || p.y.is_nan());
+            // Coordinates are drawn from a continuum or exactly 0: distinct positions are far
+            // above the 1e-6 m chord floor, so only exactly equal ones coincide.
+            let same = w
+                .windows(2)
+                .position(|p| p[0].x == p[1].x && p[0].y == p[1].y);
             match plan(&w, &PlannerConfig::default()) {
                 Ok(t) => {
+                    prop_assert!(w.len() >= 2 && nan.is_none() && same.is_none(), "{w:?}");
                     let s = t.sample(0.5 * t.duration());
                     prop_assert!(s.pose.x.is_finite() && s.v >= 0.0);
                 }
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
+                Err(e) => match (w.len(), nan, same) {
+                    (count, _, _) if count < 2 => {
+                        prop_assert_eq!(e, PlanError::TooFewWaypoints { count });
+                    }
+                    (_, Some(waypoint), _) => {
+                        prop_assert_eq!(e, PlanError::NonFinite { waypoint });
+                    }
+                    // Segments before the coincident pair are checked first and may reverse.
+                    (_, None, Some(k)) => prop_assert!(
+                        e == PlanError::CoincidentWaypoints { waypoint: k + 1 }
+                            || matches!(e, PlanError::HeadingReversal { segment } if segment < k),
+                        "{e:?} for {w:?}"
+                    ),
+                    (_, None, None) => prop_assert!(
+                        matches!(
+                            e,
+                            PlanError::HeadingReversal { .. } | PlanError::Uncomfortable { .. }
+                        ),
+                        "{e:?} for {w:?}"
+                    ),
+                },
             }
             Ok(())
         })
