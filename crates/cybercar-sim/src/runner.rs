@@ -51,8 +51,17 @@ impl ChannelBuf {
             data: fields.iter().map(|_| Vec::with_capacity(cap)).collect(),
         }
     }
+    /// Appends one sample: `values[i]` to field `i`. Values past the channel's fields are dropped
+    /// (the AGV channels log a prefix); too few would leave columns short, so that is a bug.
     #[inline]
     fn push(&mut self, values: &[f64]) {
+        debug_assert!(
+            values.len() >= self.data.len(),
+            "{}: {} values for {} fields",
+            self.topic,
+            values.len(),
+            self.data.len()
+        );
         for (col, v) in self.data.iter_mut().zip(values) {
             col.push(*v);
         }
