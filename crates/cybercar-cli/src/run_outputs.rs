@@ -46,9 +46,20 @@ pub fn simulate(scenario: &Scenario) -> anyhow::Result<RunLog> {
     Ok(sim.finish())
 }
 
-/// Writes the outputs asked for; each file is complete or absent. Reports them on stderr.
+/// Writes the outputs asked for; all are complete or none is written (the figures are rendered
+/// before the MCAP file is written and renamed into place after it). Reports them on stderr.
 pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
     let flag = interrupt_flag();
+    let figures = match &args.figures {
+        Some(dir) => {
+            let figs = crate::figures::run_figures(log)?;
+            let pending = crate::figures::render_figures(&figs, dir, flag)
+                .with_context(|| format!("--figures {}", dir.display()))?;
+            Some((dir, pending))
+        }
+        None => None,
+    };
+    let mut mcap_written = None;
     if let Some(path) = &args.mcap {
         let opts = crate::mcap_log::McapOptions {
             decimate: args.decimate as usize,
@@ -56,6 +67,22 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
         };
         let s = crate::mcap_log::write_run_mcap(log, path, &opts, flag)
             .with_context(|| format!("--mcap {}", path.display()))?;
+        mcap_written = Some(s);
+    }
+    let figures_written = match figures {
+        Some((dir, pending)) => match pending.commit() {
+            Ok(written) => Some((dir, written)),
+            Err(e) => {
+                if let Some(s) = &mcap_written {
+                    // Best effort: the figure error is the one worth reporting.
+                    let _ = std::fs::remove_file(&s.path);
+                }
+                return Err(anyhow::Error::new(e).context(format!("--figures {}", dir.display())));
+            }
+        },
+        None => None,
+    };
+    if let Some(s) = mcap_written {
         eprintln!(
             "wrote {}: {} messages, {} samples, t = {:.3} .. {:.3} s",
             s.path.display(),
@@ -65,10 +92,7 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
             s.time_range_ns.1 as f64 * 1e-9
         );
     }
-    if let Some(dir) = &args.figures {
-        let figs = crate::figures::run_figures(log)?;
-        let written = crate::figures::write_figures(&figs, dir, flag)
-            .with_context(|| format!("--figures {}", dir.display()))?;
+    if let Some((dir, written)) = figures_written {
         eprintln!("wrote {} figures in {}", written.len(), dir.display());
     }
     Ok(())

@@ -502,25 +502,60 @@ pub fn write_plan_figures(
     )
 }
 
-/// Writes every figure as `DIR/NAME.png` (creating `DIR`), each through a temporary file.
-/// Returns the paths written. Stops at the first error or when `cancel` is raised.
+/// Writes every figure as `DIR/NAME.png` (creating `DIR`): all or none. Returns the paths written.
+/// Stops at the first error or when `cancel` is raised, leaving no figure behind.
 pub fn write_figures(
     figures: &[Figure],
     dir: &Path,
     cancel: &AtomicBool,
 ) -> Result<Vec<PathBuf>, FigureError> {
+    render_figures(figures, dir, cancel)?.commit()
+}
+
+/// Figures rendered into temporary files, not yet renamed onto their targets; dropping this
+/// removes them.
+pub struct PendingFigures(Vec<crate::output::AtomicFile>);
+
+impl PendingFigures {
+    /// Renames every figure onto its target. Should one rename fail, the figures already
+    /// renamed are removed again, so the directory gets all figures or none of them.
+    pub fn commit(self) -> Result<Vec<PathBuf>, FigureError> {
+        let mut written = Vec::with_capacity(self.0.len());
+        for file in self.0 {
+            match file.commit() {
+                Ok(path) => written.push(path),
+                Err(e) => {
+                    for p in &written {
+                        // Best effort: the commit error is the one worth reporting.
+                        let _ = std::fs::remove_file(p);
+                    }
+                    return Err(e.into());
+                }
+            }
+        }
+        Ok(written)
+    }
+}
+
+/// Renders every figure into a temporary file in `dir` (creating `DIR`), committing none.
+/// Stops at the first error or when `cancel` is raised; the files rendered so far are removed.
+pub fn render_figures(
+    figures: &[Figure],
+    dir: &Path,
+    cancel: &AtomicBool,
+) -> Result<PendingFigures, FigureError> {
     std::fs::create_dir_all(dir).map_err(|source| FigureError::Dir {
         dir: dir.to_path_buf(),
         source,
     })?;
-    let mut written = Vec::with_capacity(figures.len());
+    let mut pending = Vec::with_capacity(figures.len());
     for f in figures {
         check(cancel)?;
         let path = dir.join(format!("{}.png", f.name));
-        render::write_png(f, &path, FIGURE_SIZE)?;
-        written.push(path);
+        pending.push(render::render_png_file(f, &path, FIGURE_SIZE)?);
     }
-    Ok(written)
+    check(cancel)?;
+    Ok(PendingFigures(pending))
 }
 
 #[cfg(test)]

@@ -216,8 +216,12 @@ pub fn render_rgb(figure: &Figure, size: (u32, u32)) -> Result<Vec<u8>, FigureEr
     Ok(buf)
 }
 
-/// Renders `figure` and writes it as a PNG at `path` (temporary name, then rename).
-pub fn write_png(figure: &Figure, path: &Path, size: (u32, u32)) -> Result<(), FigureError> {
+/// Renders `figure` into a temporary file beside `path`, not yet committed: dropping it removes it.
+pub fn render_png_file(
+    figure: &Figure,
+    path: &Path,
+    size: (u32, u32),
+) -> Result<AtomicFile, FigureError> {
     let rgb = render_rgb(figure, size)?;
     let file = AtomicFile::create(path)?;
     {
@@ -227,6 +231,5 @@ pub fn write_png(figure: &Figure, path: &Path, size: (u32, u32)) -> Result<(), F
             .map_err(|e| FigureError::Encode(e.to_string()))?;
         std::io::Write::flush(&mut w).map_err(|e| FigureError::Encode(e.to_string()))?;
     }
-    file.commit()?;
-    Ok(())
+    Ok(file)
 }

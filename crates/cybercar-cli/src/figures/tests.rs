@@ -208,6 +208,19 @@ fn an_interrupt_writes_no_figure() {
 }
 
 #[test]
+fn a_failure_after_the_first_figure_leaves_no_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut figs = run_figures(&car_log()).unwrap();
+    assert!(figs.len() >= 2);
+    // The second figure's target lies in a directory that does not exist: its temporary file
+    // cannot be created, after the first figure has been rendered.
+    figs[1].name = "missing/sub".into();
+    let e = write_figures(&figs, dir.path(), &AtomicBool::new(false)).unwrap_err();
+    assert!(matches!(e, FigureError::Output(_)), "{e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
 fn plan_figures_cover_path_velocity_and_accelerations() {
     use cybercar_core::reference::Pose;
     let samples: Vec<RefSample<f64>> = (0..500)
