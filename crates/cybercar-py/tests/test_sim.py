@@ -65,7 +65,8 @@ def test_signals_are_float64_arrays(solea_a: cybercar.SimulationResult) -> None:
 def test_logged_errors_agree_with_metrics(solea_a: cybercar.SimulationResult) -> None:
     ye = solea_a.signals["errors.ye"]
     # The log is decimated (every 10th step) and the metrics use every step: the logged
-    # maximum can only be at or below the metric's.
+    # maximum can only be at or below the metric's. The factor 0.5 only says the logged trace is
+    # the same run (a 10x decimation of a smooth error loses far less than half its peak).
     assert np.max(np.abs(ye)) <= solea_a.metrics["max_lateral_error_m"]
     assert np.max(np.abs(ye)) > 0.5 * solea_a.metrics["max_lateral_error_m"]
 
@@ -90,6 +91,7 @@ def test_a_changed_dict_changes_the_run() -> None:
     d = cybercar.scenario("solea-a")
     d["duration_s"] = 20.0
     r = cybercar.simulate(d)
+    # abs 1e-9: the end time is a count of 1e-3 s periods; its f64 rounding is ~1e-14, with margin.
     assert r.metrics["duration_s"] == pytest.approx(20.0, abs=1e-9)
     assert r.time[-1] <= 20.0
 
@@ -152,18 +154,24 @@ def test_results_pickle(solea_a: cybercar.SimulationResult) -> None:
 
 
 def test_the_gil_is_released_while_rust_runs() -> None:
-    times: Dict[str, float] = {}
+    inside = threading.Event()
 
     def work() -> None:
-        times["start"] = time.perf_counter()
-        cybercar.simulate("solea-a")
-        times["end"] = time.perf_counter()
+        inside.set()
+        try:
+            cybercar.simulate("solea-a")  # ~0.3 s in Rust
+        finally:
+            inside.clear()
 
     worker = threading.Thread(target=work)
     worker.start()
-    time.sleep(0.02)  # lets the worker take the GIL and enter Rust (a run takes ~0.3 s)
-    woke = time.perf_counter()
+    inside.wait()
+    # Each pass needs the GIL back after sleep(0) hands it over. Held by Rust for the run, this
+    # thread gets it only at the few bytecodes around the call: a handful of passes. Released,
+    # it loops for the whole run: ~1400 passes measured on a loaded 2-core machine. No clock.
+    passes = 0
+    while inside.is_set() and worker.is_alive():
+        time.sleep(0)
+        passes += 1
     worker.join()
-    # Held for the run, the GIL would keep this thread from waking before Rust returned, at the
-    # very end of the run; released, it wakes 0.02 s into it. The midpoint separates the two.
-    assert woke < times["start"] + 0.5 * (times["end"] - times["start"])
+    assert passes > 100, passes
