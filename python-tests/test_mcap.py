@@ -110,6 +110,8 @@ def test_transforms_trail_and_scene_agree_with_the_state(cybercar_bin, tmp_path,
         assert abs(q["x"]) == 0 and abs(q["y"]) == 0
         assert abs(q["z"] ** 2 + q["w"] ** 2 - 1) < 1e-12
         d = math.remainder(2 * math.atan2(q["z"], q["w"]) - st[heading], 2 * math.pi)
+        # 1e-9: atan2 of the f64 half-angle quaternion against the logged heading (rounding ~1e-15,
+        # with margin for headings of several turns).
         assert abs(d) < 1e-9
     trail = messages["/trail"]
     last_tf = messages["/tf"][-1][2]["translation"]

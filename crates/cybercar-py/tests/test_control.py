@@ -40,6 +40,7 @@ def test_on_the_reference_every_error_is_zero(traj: cybercar.Trajectory) -> None
     assert d["speed"] == out.speed and d["guarded"] is False
     assert set(d) >= {"xe", "ye", "theta_e", "s1", "s2", "accel", "speed", "steering"}
     # Starting from the measured speed, one step integrates accel over dt (Eq. 27).
+    # rel 1e-12: one f64 multiply-add (rounding ~1e-16), with margin.
     assert out.speed == pytest.approx(r.v + out.accel * DT, rel=1e-12)
 
 
@@ -48,6 +49,7 @@ def test_error_signs(traj: cybercar.Trajectory) -> None:
     ctrl = cybercar.TrackingSmc()
     out = ctrl.step(r, r.x + 0.2, r.y + 0.1, r.theta, r.v, 0.0, DT)
     # Eq. 13: the actual minus the desired pose in the virtual car's frame.
+    # abs 1e-12: f64 rounding of the rotation of coordinates of size ~10 m (~1e-15), with margin.
     assert out.xe == pytest.approx(0.2, abs=1e-12)
     assert out.ye == pytest.approx(0.1, abs=1e-12)
     assert out.steering < 0.0  # left of the path: steer right
@@ -83,6 +85,8 @@ def test_path_following_on_the_path(traj: cybercar.Trajectory) -> None:
     r = traj.at(5.0)
     p = traj.closest_point(r.x + 1.5, r.y)  # control point 1.5 m ahead on the straight
     out = ctrl.step(p, r.x, r.y, r.theta, r.v, 0.0, 0.0, DT)
+    # abs 1e-9: the closest-point search stops at 1e-12 in u; position and heading agree to
+    # ~1e-9 (tracker.rs).
     assert out.ye == pytest.approx(0.0, abs=1e-9)
     assert out.theta_e == pytest.approx(0.0, abs=1e-9)
 
@@ -147,6 +151,7 @@ def test_cmsmc_first_step_is_the_switching_term() -> None:
     np.testing.assert_allclose(out.eps, eps, rtol=1e-15, atol=1e-15)  # G (x_r - x), f64 rounding
     # First period: no eps(k-1) (taken equal to eps(k)) and u(k-1) = 0, so u is the switching
     # part (GB)^-1 D sat(eps / rho) of Eq. 29 alone.
+    # rtol 1e-12: numpy's LU solve against the Rust inverse of GB (condition ~10), f64 rounding.
     expected = np.linalg.solve(g @ b, np.array(AGV["d"]) * np.clip(eps / np.array(AGV["rho"]), -1, 1))
     np.testing.assert_allclose(out.u_switching, expected, rtol=1e-12)
     assert out.u_equivalent == (0.0, 0.0)
@@ -159,6 +164,7 @@ def test_switching_smc_uses_the_model_terms() -> None:
     x = [1.0, 0.0, 0.0]
     out = ctrl.step(x, x, [0.3, 0.0], [0.1, 0.0])  # on the surface: sgn(0) = 0
     g, b = np.array(AGV["g"]), np.array(AGV["b"])
+    # rtol 1e-12: numpy's LU solve against the Rust inverse of GB, f64 rounding.
     np.testing.assert_allclose(out.u_equivalent, np.linalg.solve(g @ b, [0.2, 0.0]), rtol=1e-12)
     assert out.u_switching == (0.0, 0.0)
 

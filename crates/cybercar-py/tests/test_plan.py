@@ -72,7 +72,10 @@ def test_sample_dtypes_shapes_and_ends() -> None:
     assert np.all(s["v"] >= 0.0)
     # w = v * curvature and accel_lat = curvature * v^2 by definition (RefSample docs).
     np.testing.assert_array_equal(s["w"], s["v"] * s["curvature"])
+    # rtol 1e-12: curvature * v * v in Rust against curvature * v**2 here, an ulp or two apart.
     np.testing.assert_allclose(s["accel_lat"], s["curvature"] * s["v"] ** 2, rtol=1e-12, atol=0)
+    # The first and last waypoints; atol 1e-12 at u = 0 (the quintic's constant term, rounding
+    # only), 1e-9 at the end (the quintic's sum at u = 1, coordinates of size ~20 m, with margin).
     np.testing.assert_allclose(s["x"][0], 3.0, atol=1e-12)
     np.testing.assert_allclose(s["y"][-1], 20.0, atol=1e-9)
 
@@ -90,6 +93,7 @@ def test_at_matches_sample() -> None:
 def test_closest_point_is_on_the_path() -> None:
     traj = cybercar.plan(cybercar.example_waypoints())
     p = traj.closest_point(10.0, 7.5)  # half a metre left of the first straight (y = 7)
+    # abs 1e-9: the search stops at 1e-12 in u; position, heading and s agree to ~1e-9 (tracker.rs).
     assert p.x == pytest.approx(10.0, abs=1e-9)
     assert p.y == pytest.approx(7.0, abs=1e-9)
     assert p.theta == pytest.approx(0.0, abs=1e-9)
