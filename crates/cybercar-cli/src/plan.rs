@@ -72,11 +72,13 @@ impl PlanArgs {
         c
     }
 
-    /// Loads the waypoints and plans; bad input becomes an [`InputError`] naming its source.
-    pub fn trajectory(&self) -> anyhow::Result<Trajectory<f64>> {
+    /// Loads the waypoints once and plans; returns both (the figures draw the waypoints). Bad
+    /// input becomes an [`InputError`] naming its source.
+    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<(Vec<Pose<f64>>, Trajectory<f64>)> {
         let (source, points) = self.load_waypoints()?;
-        plan(&points, &self.config())
-            .map_err(|e| InputError::from_display(format!("{source}: {e}")))
+        let traj = plan(&points, &self.config())
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
+        Ok((points, traj))
     }
 }
 
@@ -89,7 +91,7 @@ struct PlanJson {
 
 /// Runs `cybercar plan`.
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    let traj = args.trajectory()?;
+    let (points, traj) = args.waypoints_and_trajectory()?;
     // Render completely first, then write once: no half-written output.
     let text = if args.json {
         let doc = PlanJson {
@@ -103,7 +105,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         table(&traj)
     };
     if let Some(dir) = &args.figures {
-        crate::figures::write_plan_figures(&traj, &args.load_waypoints()?.1, dir)
+        crate::figures::write_plan_figures(&traj, &points, dir)
             .with_context(|| format!("--figures {}", dir.display()))?;
     }
     let mut out = std::io::stdout().lock();

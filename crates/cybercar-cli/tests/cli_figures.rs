@@ -63,12 +63,31 @@ fn check_figures(builtin: &str, expected: &[&str]) {
         names, expected,
         "{builtin}: exactly the expected figures, no temp files"
     );
+    let mut red_somewhere = false;
     for n in expected {
         let bytes = std::fs::read(dir.join(n)).unwrap();
         assert_eq!(png_size(&bytes), SIZE, "{builtin}/{n}");
-        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).unwrap();
+        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+            .unwrap()
+            .to_rgb8();
         assert_eq!((img.width(), img.height()), SIZE);
+        assert_not_blank(&img, &format!("{builtin}/{n}"));
+        red_somewhere |= img.pixels().any(|p| p.0 == REAL_RED);
     }
+    assert!(
+        red_somewhere,
+        "{builtin}: the real (simulated) series is drawn"
+    );
+}
+
+/// The colour of the real (simulated) series, as src/figures/render.rs draws it.
+const REAL_RED: [u8; 3] = [210, 30, 30];
+
+/// Something was drawn: a good share of the pixels are not white (axes, text, lines). The
+/// threshold is the one of src/figures/tests.rs (an empty 1200 x 800 canvas has 0).
+fn assert_not_blank(img: &image::RgbImage, what: &str) {
+    let ink = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    assert!(ink > 10_000, "{what}: only {ink} non-white pixels");
 }
 
 #[test]

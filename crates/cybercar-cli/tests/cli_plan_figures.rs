@@ -30,8 +30,11 @@ fn plan_writes_path_velocity_and_acceleration_figures() {
     names.sort();
     assert_eq!(names, ["accelerations.png", "path.png", "velocity.png"]);
     for n in &names {
-        let img = image::open(dir.join(n)).unwrap();
+        let img = image::open(dir.join(n)).unwrap().to_rgb8();
         assert_eq!((img.width(), img.height()), (1200, 800), "{n}");
+        // Something was drawn: the threshold of src/figures/tests.rs (a blank canvas has 0).
+        let ink = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+        assert!(ink > 10_000, "{n}: only {ink} non-white pixels");
     }
 }
 
