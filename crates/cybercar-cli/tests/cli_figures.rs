@@ -132,3 +132,30 @@ fn an_unwritable_figure_directory_is_an_error_and_writes_nothing() {
     assert!(err.contains("--figures"), "{err}");
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
 }
+
+#[test]
+fn a_figure_error_leaves_no_mcap_either() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = short_scenario(tmp.path(), "solea-a", 2.0);
+    let blocker = tmp.path().join("file");
+    std::fs::write(&blocker, b"not a directory").unwrap();
+    let mcap = tmp.path().join("run.mcap");
+    let out = cybercar()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--mcap",
+            mcap.to_str().unwrap(),
+            "--figures",
+            blocker.join("figs").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--figures"), "{err}");
+    assert!(
+        !mcap.exists(),
+        "the MCAP file is not written when the figures fail"
+    );
+}
