@@ -6,8 +6,12 @@
 //! about 2e-7 in u, i.e. a few micrometres of position) and one evaluation of the quintic.
 
 use crate::comfort::Comfort;
+#[cfg(feature = "alloc")]
 use crate::path::QuinticSegment;
-use crate::profile::{Motion, SpeedProfile};
+#[cfg(feature = "alloc")]
+use crate::profile::Motion;
+use crate::profile::SpeedProfile;
+#[cfg(feature = "alloc")]
 use crate::reference::{Pose, RefSample};
 use crate::scalar::Real;
 
@@ -61,6 +65,7 @@ impl<S: Real> SegmentPlan<S> {
         }
     }
 
+    #[cfg(feature = "alloc")]
     fn cast<T: Real>(&self) -> SegmentPlan<T> {
         let c = |v: S| T::from_f64(v.to_f64());
         SegmentPlan {
