@@ -492,18 +492,8 @@ fn hermite_guess<S: Real>(u0: S, u1: S, s0: S, s1: S, m0: S, m1: S, s: S) -> S {
     if h <= S::zero() {
         return u0;
     }
-    let zero = S::zero();
-    let t = ((s - s0) / h).clamp(zero, S::one());
-    let t2 = t * t;
-    let t3 = t2 * t;
-    let two = S::from_f64(2.0);
-    let three = S::from_f64(3.0);
-    let h00 = two * t3 - three * t2 + S::one();
-    let h10 = t3 - two * t2 + t;
-    let h01 = three * t2 - two * t3;
-    let h11 = t3 - t2;
-    let u = h00 * u0 + h10 * h * m0 + h01 * u1 + h11 * h * m1;
-    u.clamp(u0, u1)
+    let t = ((s - s0) / h).clamp(S::zero(), S::one());
+    hermite(u0, u1, h, m0, m1, t)
 }
 
 /// Straight-line distance between two poses' positions, m.
