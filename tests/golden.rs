@@ -1,0 +1,143 @@
+//! Bit-identity of the results no open issue is allowed to move: Table 3 (every segment line, the
+//! total, the waypoint speeds) and the metrics of every built-in scenario (Table 4 A-G, the AGV
+//! experiments, the cascade), each compared by its f64 bits with `tests/data/golden.json`.
+//!
+//! The file was written from main before the MCU, interface, comfort and performance work began.
+//! An issue that is allowed to change a value (issue 12: D-F's law and the r.m.s. window) re-blesses
+//! it in the same commit that changes the value, and says which entries moved and why:
+//!
+//! ```sh
+//! CYBERCAR_BLESS_GOLDEN=1 cargo test --test golden
+//! ```
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use cybercar::example::SOLEA_NUNES_2006;
+use cybercar::planner::{plan, PlannerConfig};
+use cybercar::sim::runner;
+use cybercar::sim::scenario::builtin_names;
+use cybercar::sim::Scenario;
+
+const BLESS_ENV: &str = "CYBERCAR_BLESS_GOLDEN";
+
+fn golden_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden.json")
+}
+
+/// Every value this test guards, by a key that names it (`table3/seg03/t`, `solea-a/<metric>`).
+/// `None` is a metric the scenario does not report.
+fn current_values() -> BTreeMap<String, Option<f64>> {
+    let mut out = BTreeMap::new();
+    let traj =
+        plan(&SOLEA_NUNES_2006, &PlannerConfig::default()).expect("the paper's example plans");
+    for (k, s) in traj.segments().iter().enumerate() {
+        let key = |f: &str| format!("table3/seg{:02}/{f}", k + 1);
+        out.insert(key("s"), Some(s.length));
+        out.insert(key("t"), Some(s.duration()));
+        out.insert(key("awx"), Some(s.comfort.awx));
+        out.insert(key("awy"), Some(s.comfort.awy));
+        out.insert(key("aw"), Some(s.comfort.aw));
+    }
+    let total = traj.total_comfort();
+    out.insert("table3/total/s".into(), Some(traj.length()));
+    out.insert("table3/total/t".into(), Some(traj.duration()));
+    out.insert("table3/total/awx".into(), Some(total.awx));
+    out.insert("table3/total/awy".into(), Some(total.awy));
+    out.insert("table3/total/aw".into(), Some(total.aw));
+    for (i, v) in traj.waypoint_speeds().iter().enumerate() {
+        out.insert(format!("table3/waypoint_speed{i:02}"), Some(*v));
+    }
+
+    let names: Vec<&str> = builtin_names().collect();
+    let logs: Vec<(String, BTreeMap<String, Option<f64>>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = names
+            .iter()
+            .map(|name| {
+                scope.spawn(move || {
+                    let mut sc = Scenario::builtin(name).expect("built-in loads");
+                    // Metrics use every step whatever the decimation: keep the log small.
+                    sc.log_decimation = sc.log_decimation.max(100);
+                    let log = runner::run(&sc).expect("built-in runs");
+                    (name.to_string(), log.metrics)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("run thread"))
+            .collect()
+    });
+    for (name, metrics) in logs {
+        for (k, v) in metrics {
+            out.insert(format!("{name}/{k}"), v);
+        }
+    }
+    out
+}
+
+/// Stored as the f64's bits in hex (exact) beside its decimal (for people).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Entry {
+    bits: Option<String>,
+    value: Option<f64>,
+}
+
+#[test]
+fn table3_table4_and_agv_metrics_are_bit_identical() {
+    let now = current_values();
+    if std::env::var_os(BLESS_ENV).is_some() {
+        let file: BTreeMap<&String, Entry> = now
+            .iter()
+            .map(|(k, v)| {
+                (
+                    k,
+                    Entry {
+                        bits: v.map(|x| format!("{:016x}", x.to_bits())),
+                        value: *v,
+                    },
+                )
+            })
+            .collect();
+        let text = serde_json::to_string_pretty(&file).expect("serialises");
+        std::fs::write(golden_path(), text + "\n").expect("golden file written");
+        return;
+    }
+    let text = std::fs::read_to_string(golden_path()).expect("tests/data/golden.json exists");
+    let golden: BTreeMap<String, Entry> = serde_json::from_str(&text).expect("golden file parses");
+    let mut diffs = Vec::new();
+    for (key, entry) in &golden {
+        let want = entry
+            .bits
+            .as_ref()
+            .map(|b| f64::from_bits(u64::from_str_radix(b, 16).expect("hex bits")));
+        match now.get(key) {
+            // A metric that did not apply (null) may be dropped from the output (issue 13).
+            None if want.is_none() => {}
+            None => diffs.push(format!("{key}: missing now (was {want:?})")),
+            Some(got) => {
+                let same = match (got, want) {
+                    (Some(g), Some(w)) => g.to_bits() == w.to_bits(),
+                    (None, None) => true,
+                    _ => false,
+                };
+                if !same {
+                    diffs.push(format!("{key}: {got:?} now, {want:?} in the golden file"));
+                }
+            }
+        }
+    }
+    // New metrics may appear (issue 12 adds some); none of the guarded ones may move or vanish.
+    assert!(
+        diffs.is_empty(),
+        "{} guarded values changed:\n{}",
+        diffs.len(),
+        diffs.join("\n")
+    );
+    // Guard against an empty or truncated golden file passing vacuously: 15 segments x 5 values,
+    // 5 totals, 16 waypoint speeds, and at least 12 built-ins with metrics.
+    assert!(
+        golden.len() >= 15 * 5 + 5 + 16 + 12,
+        "golden file has {} entries",
+        golden.len()
+    );
+}
