@@ -47,6 +47,27 @@ pub trait Real:
     fn pi() -> Self {
         Self::from_f64(core::f64::consts::PI)
     }
+    /// A small non-negative integer (an index or a count, exact below 2^24) as this scalar.
+    ///
+    /// The default goes through `f64`; the loop scalars override it with their own conversion
+    /// (an `f64` on a single-precision FPU is a software routine).
+    #[inline]
+    fn from_index(n: usize) -> Self {
+        Self::from_f64(n as f64)
+    }
+    /// floor(self) as an index clamped into `[0, max]` (NaN and negatives give 0): how a
+    /// sampler turns a scaled time or arc length into a table index without leaving the scalar.
+    #[inline]
+    fn floor_index(self, max: usize) -> usize {
+        let x = self.to_f64();
+        if x >= max as f64 {
+            max
+        } else if x > 0.0 {
+            x as usize
+        } else {
+            0
+        }
+    }
     /// Sine of an angle in rad.
     fn sin(self) -> Self;
     /// Cosine of an angle in rad.
