@@ -5,6 +5,10 @@
 //! - [`cmsmc`]: Soysal's continuous-mode SMC (Eq. 29), N channels, and the switching law of Eq. 21-22.
 //! - [`polar`]: the polar-coordinate SMC after Yang & Kim (1999), the Table 4 G baseline.
 //!
+//! The baselines the sliding-mode laws are compared with: [`pure_pursuit`], [`stanley`],
+//! [`kanayama`] (Kanayama et al. 1990) and [`lqr`] (speed-scheduled discrete LQR); the lateral-only
+//! ones carry the [`longitudinal`] law that keeps the trajectory's timing.
+//!
 //! Shared pieces: [`errors`] (Eq. 13-14, 29-31), [`switching`] (sign, saturation, boundary layer),
 //! [`reaching`] (Eq. 22-24), [`config`] (typed validation error, actuator limits and guards).
 //!
@@ -17,9 +21,14 @@
 pub mod cmsmc;
 pub mod config;
 pub mod errors;
+pub mod kanayama;
+pub mod longitudinal;
+pub mod lqr;
 pub mod path_following;
 pub mod polar;
+pub mod pure_pursuit;
 pub mod reaching;
+pub mod stanley;
 pub mod switching;
 pub mod tracking;
 
@@ -28,11 +37,18 @@ pub use cmsmc::{
 };
 pub use config::{CarLimits, ConfigError};
 pub use errors::{control_point, PathError, TrackingError};
+pub use kanayama::{Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput};
+pub use longitudinal::{
+    LongitudinalConfig, LongitudinalInput, LongitudinalLaw, LongitudinalOutput,
+};
+pub use lqr::{lqr_gains, Lqr, LqrConfig, LqrInput, LqrOutput, LQR_TABLE_SPEEDS};
 pub use path_following::{
     PathFollowingConfig, PathFollowingInput, PathFollowingOutput, PathFollowingSmc,
     PathFollowingState, PAPER_LOOK_AHEAD,
 };
 pub use polar::{Polar, PolarConfig, PolarInput, PolarOutput, PolarSmc, PolarState};
+pub use pure_pursuit::{PurePursuit, PurePursuitConfig, PurePursuitInput, PurePursuitOutput};
 pub use reaching::{Reaching, ReachingGains, ReachingLaw};
+pub use stanley::{Stanley, StanleyConfig, StanleyInput, StanleyOutput};
 pub use switching::{Switch, Switching};
 pub use tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState};

@@ -1,0 +1,264 @@
+//! Pure pursuit (Coulter 1992) with a speed-scheduled look-ahead, the first lateral baseline.
+//!
+//! The goal point G lies on the path at arc length `s_foot + l_d` ahead of the rear axle's foot
+//! point (its closest path point), with the look-ahead distance scheduled on the measured speed:
+//!
+//! ```text
+//! l_d   = k v + l_min
+//! alpha = atan2(y_G - y, x_G - x) - theta          (bearing of G from the rear axle)
+//! phi   = atan(2 l sin(alpha) / L)                 (L = |G - rear axle|, the chord)
+//! ```
+//!
+//! 2 sin(alpha) / L is the curvature of the circle through the rear axle, tangent to the heading,
+//! through G; with the chord (not l_d, the arc length) it is exact, so on a circle the law has no
+//! steady-state error. The caller supplies G: [`PurePursuit::look_ahead`] gives l_d for the
+//! measured speed, and `input.goal` is the path point at `foot.s + l_d`, clamped to the path's
+//! end. Past the end the goal is extended along the end tangent by the arc length that is missing
+//! (`foot.s + l_d - goal.s`), so the goal never collapses onto the car as it stops.
+//!
+//! The speed command is the [`LongitudinalLaw`]'s (pure pursuit is lateral only).
+//!
+//! **Singularities.** l_d >= l_min > 0 by validation; the chord L is held at l_min / 2 or more
+//! (the car reaching its goal point, only possible with a goal supplied off the schedule); a goal
+//! behind the car (|alpha| > pi/2) gives a finite, limited command. The steering is clamped to
+//! +-steering_max; a NaN from a non-finite input becomes 0 rad.
+//!
+//! **Default tuning** (ours, on the Solea & Nunes path with the sim's car: wheelbase 2 m, steering
+//! wn = 2 pi 5 rad/s, D = 0.7, speed lag 0.25 s, 1 kHz): k = 0.3 s, l_min = 1.0 m. Smaller
+//! look-aheads cut the 2 m quarter turns less but oscillate against the steering lag; see
+//! `tests/control_baselines.rs` for the errors they give.
+
+use super::config::{positive, CarLimits, Limits};
+use super::longitudinal::{
+    wheelbase, LongitudinalConfig, LongitudinalInput, LongitudinalLaw, LongitudinalOutput,
+};
+use super::ConfigError;
+use crate::angle::wrap_angle;
+use crate::reference::{PathPoint, Pose, RefSample};
+use crate::scalar::Real;
+
+/// Parameters of [`PurePursuit`], in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct PurePursuitConfig {
+    /// Wheelbase l, m (> 0). Default 2 (the sim's car).
+    pub wheelbase: f64,
+    /// k, the look-ahead's speed gain, s (>= 0). Default 0.3 (our tuning, module docs).
+    pub look_ahead_gain: f64,
+    /// l_min, the look-ahead at rest, m (> 0). Default 1.0 (our tuning, module docs).
+    pub look_ahead_min: f64,
+    /// The speed law.
+    pub longitudinal: LongitudinalConfig,
+    /// Actuator limits (steering_max and the speed limits are used).
+    pub limits: CarLimits,
+}
+
+impl Default for PurePursuitConfig {
+    fn default() -> Self {
+        PurePursuitConfig {
+            wheelbase: 2.0,
+            look_ahead_gain: 0.3,
+            look_ahead_min: 1.0,
+            longitudinal: LongitudinalConfig::default(),
+            limits: CarLimits::default(),
+        }
+    }
+}
+
+impl PurePursuitConfig {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        wheelbase(self.wheelbase)?;
+        super::config::non_negative("look_ahead_gain", self.look_ahead_gain)?;
+        positive("look_ahead_min", self.look_ahead_min)?;
+        self.longitudinal.validate()?;
+        self.limits.validate()
+    }
+}
+
+/// What [`PurePursuit::step`] reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PurePursuitInput<S> {
+    /// The trajectory reference at this instant (for the speed law).
+    pub reference: RefSample<S>,
+    /// The path point closest to the rear axle.
+    pub foot: PathPoint<S>,
+    /// The path point at arc length `foot.s + look_ahead(speed)`, clamped to the path.
+    pub goal: PathPoint<S>,
+    /// Measured rear-axle pose.
+    pub pose: Pose<S>,
+    /// Measured speed v, m/s.
+    pub speed: S,
+}
+
+/// One step's result, term by term.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PurePursuitOutput<S> {
+    /// Lateral offset of the rear axle from its foot point, m (positive: left of the path).
+    pub lateral_error: S,
+    /// Look-ahead distance l_d = k v + l_min, m.
+    pub look_ahead: S,
+    /// Arc length by which the goal was extended past the path's end, m (0 inside the path).
+    pub goal_extension: S,
+    /// Chord L from the rear axle to the goal, m, after the guard.
+    pub chord: S,
+    /// Bearing alpha of the goal from the heading, rad.
+    pub alpha: S,
+    /// Curvature of the pursuit circle 2 sin(alpha) / L, 1/m.
+    pub curvature: S,
+    /// Steering command after the limit, rad.
+    pub steering: S,
+    /// The speed law's terms and speed command.
+    pub longitudinal: LongitudinalOutput<S>,
+    /// The chord guard was active.
+    pub guarded: bool,
+    /// A command limit (steering or speed) was active.
+    pub limited: bool,
+}
+
+/// Pure pursuit with a speed-scheduled look-ahead, over scalar `S`. Stateless.
+#[derive(Clone, Copy, Debug)]
+pub struct PurePursuit<S> {
+    wheelbase: S,
+    look_ahead_gain: S,
+    look_ahead_min: S,
+    chord_min: S,
+    limits: Limits<S>,
+    longitudinal: LongitudinalLaw<S>,
+}
+
+impl<S: Real> PurePursuit<S> {
+    /// Validates `config` and converts it to `S`.
+    pub fn new(config: &PurePursuitConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(PurePursuit {
+            wheelbase: S::from_f64(config.wheelbase),
+            look_ahead_gain: S::from_f64(config.look_ahead_gain),
+            look_ahead_min: S::from_f64(config.look_ahead_min),
+            chord_min: S::from_f64(0.5 * config.look_ahead_min),
+            limits: Limits::new(&config.limits),
+            longitudinal: LongitudinalLaw::new(&config.longitudinal, &config.limits)?,
+        })
+    }
+
+    /// The look-ahead distance l_d = k max(v, 0) + l_min for measured speed `speed` (m/s), m:
+    /// where the caller takes the goal point, at `foot.s + l_d`.
+    #[inline]
+    pub fn look_ahead(&self, speed: S) -> S {
+        let v = speed.max(S::zero());
+        let l_d = self.look_ahead_gain * v + self.look_ahead_min;
+        if l_d.is_finite() {
+            l_d
+        } else {
+            self.look_ahead_min
+        }
+    }
+
+    /// One control period. Never fails; allocation-free.
+    pub fn step(&mut self, input: &PurePursuitInput<S>) -> PurePursuitOutput<S> {
+        let pose = &input.pose;
+        let foot = &input.foot;
+        let goal = &input.goal;
+        let (sin_f, cos_f) = foot.pose.theta.sin_cos();
+        let lateral_error = -sin_f * (pose.x - foot.pose.x) + cos_f * (pose.y - foot.pose.y);
+
+        let look_ahead = self.look_ahead(input.speed);
+        let goal_extension = (foot.s + look_ahead - goal.s).max(S::zero());
+        let (sin_g, cos_g) = goal.pose.theta.sin_cos();
+        let gx = goal.pose.x + goal_extension * cos_g - pose.x;
+        let gy = goal.pose.y + goal_extension * sin_g - pose.y;
+        let alpha = wrap_angle(gy.atan2(gx) - pose.theta);
+        let chord_raw = (gx * gx + gy * gy).sqrt();
+        let guarded = !(chord_raw >= self.chord_min);
+        let chord = if guarded { self.chord_min } else { chord_raw };
+        let curvature = (alpha.sin() + alpha.sin()) / chord;
+        let steering_raw = (self.wheelbase * curvature).atan();
+        let steering = self.limits.steering(steering_raw, S::zero());
+
+        let longitudinal = self.longitudinal.step(&LongitudinalInput {
+            reference: input.reference,
+            pose: *pose,
+            speed: input.speed,
+        });
+        PurePursuitOutput {
+            lateral_error,
+            look_ahead,
+            goal_extension,
+            chord,
+            alpha,
+            curvature,
+            steering,
+            longitudinal,
+            guarded,
+            limited: steering != steering_raw || longitudinal.limited,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(x: f64, y: f64, theta: f64, s: f64) -> PathPoint<f64> {
+        PathPoint {
+            pose: Pose::new(x, y, theta),
+            curvature: 0.0,
+            s,
+        }
+    }
+
+    #[test]
+    fn on_a_circle_the_steering_is_the_circles() {
+        // Car on a circle of radius 10 m about the origin, at (10, 0) heading north; goal 3 m of
+        // arc ahead. Pure pursuit's circle is the path's: phi = atan(l / R).
+        let mut pp = PurePursuit::<f64>::new(&PurePursuitConfig::default()).unwrap();
+        let r = 10.0;
+        let a = 3.0 / r;
+        let input = PurePursuitInput {
+            foot: point(r, 0.0, core::f64::consts::FRAC_PI_2, 0.0),
+            goal: point(
+                r * a.cos(),
+                r * a.sin(),
+                core::f64::consts::FRAC_PI_2 + a,
+                3.0,
+            ),
+            pose: Pose::new(r, 0.0, core::f64::consts::FRAC_PI_2),
+            ..PurePursuitInput::default()
+        };
+        let out = pp.step(&input);
+        // Exact geometry; 1e-12 allows for the rounding of a few trig calls.
+        assert!((out.curvature - 1.0 / r).abs() < 1e-12);
+        assert!((out.steering - (2.0f64 / r).atan()).abs() < 1e-12);
+        assert_eq!(out.lateral_error, 0.0);
+    }
+
+    #[test]
+    fn past_the_end_the_goal_is_extended_along_the_tangent() {
+        let mut pp = PurePursuit::<f64>::new(&PurePursuitConfig::default()).unwrap();
+        // Path ends at s = 10 (x = 10), car at x = 9.8 on it, 0.1 m left: l_d = 1.0 at rest.
+        let input = PurePursuitInput {
+            foot: point(9.8, 0.0, 0.0, 9.8),
+            goal: point(10.0, 0.0, 0.0, 10.0),
+            pose: Pose::new(9.8, 0.1, 0.0),
+            ..PurePursuitInput::default()
+        };
+        let out = pp.step(&input);
+        assert!((out.goal_extension - 0.8).abs() < 1e-12);
+        assert!(!out.guarded && out.steering < 0.0);
+    }
+
+    #[test]
+    fn rejects_a_zero_look_ahead() {
+        let cfg = PurePursuitConfig {
+            look_ahead_min: 0.0,
+            ..PurePursuitConfig::default()
+        };
+        assert_eq!(
+            PurePursuit::<f64>::new(&cfg).err(),
+            Some(ConfigError::NotPositive {
+                parameter: "look_ahead_min"
+            })
+        );
+    }
+}

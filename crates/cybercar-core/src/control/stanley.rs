@@ -1,0 +1,226 @@
+//! The Stanley steering law (Thrun et al. 2006, Hoffmann et al. 2007), the second lateral baseline.
+//!
+//! On the front axle's cross-track error e_fa (the front-axle centre's offset from its closest path
+//! point, positive left of the path) and the heading error theta_e = theta_p - theta (path tangent
+//! at that point minus the car's heading):
+//!
+//! ```text
+//! phi = theta_e - atan(k e_fa / (k_soft + v)) - k_yaw (w - w_p)
+//! ```
+//!
+//! The softening constant k_soft keeps the cross-track term finite and gentle at low speed; the
+//! optional yaw-rate damping (Hoffmann's k_d,yaw) acts on the measured turn rate
+//! w = v tan(phi_r) / l against the path's w_p = v kappa_p. On a straight path the front wheels
+//! move at v_f along heading theta + phi, so e_fa' = -v_f sin(atan(k e_fa / (k_soft + v))) ~
+//! -k v e_fa / (k_soft + v): an exponential approach at rate ~ k (1/s) once v >> k_soft.
+//!
+//! The speed command is the [`LongitudinalLaw`]'s (Stanley is lateral only).
+//!
+//! **Singularities.** k_soft > 0 by validation (no division by v); negative measured speeds count
+//! as 0 in the softening; the measured steering angle is clamped to +-steering_max before tan();
+//! the command is clamped to +-steering_max and a NaN from a non-finite input becomes 0.
+//!
+//! **Default tuning** (ours, on the Solea & Nunes path with the sim's car): k = 2.5 1/s,
+//! k_soft = 1 m/s (Hoffmann et al. use k_soft of order 1 m/s too), k_yaw = 0 s (the
+//! 5 Hz steering servo needs no extra damping at the path's 1-2 m/s; the term stays available).
+
+use super::config::{non_negative, positive, CarLimits, Limits};
+use super::errors::{bicycle_turn_rate, control_point};
+use super::longitudinal::{
+    wheelbase, LongitudinalConfig, LongitudinalInput, LongitudinalLaw, LongitudinalOutput,
+};
+use super::ConfigError;
+use crate::angle::wrap_angle;
+use crate::reference::{PathPoint, Pose, RefSample};
+use crate::scalar::Real;
+
+/// Parameters of [`Stanley`], in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct StanleyConfig {
+    /// Wheelbase l, m (> 0): the front axle is l ahead of the rear axle. Default 2 (the sim's car).
+    pub wheelbase: f64,
+    /// k, the cross-track gain, 1/s (> 0). Default 2.5 (our tuning, module docs).
+    pub gain: f64,
+    /// k_soft, the softening speed, m/s (> 0). Default 1.
+    pub softening: f64,
+    /// k_yaw, the yaw-rate damping, s (>= 0; 0 turns it off). Default 0.
+    pub yaw_damping: f64,
+    /// The speed law.
+    pub longitudinal: LongitudinalConfig,
+    /// Actuator limits (steering_max and the speed limits are used).
+    pub limits: CarLimits,
+}
+
+impl Default for StanleyConfig {
+    fn default() -> Self {
+        StanleyConfig {
+            wheelbase: 2.0,
+            gain: 2.5,
+            softening: 1.0,
+            yaw_damping: 0.0,
+            longitudinal: LongitudinalConfig::default(),
+            limits: CarLimits::default(),
+        }
+    }
+}
+
+impl StanleyConfig {
+    /// Checks every parameter.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        wheelbase(self.wheelbase)?;
+        positive("gain", self.gain)?;
+        positive("softening", self.softening)?;
+        non_negative("yaw_damping", self.yaw_damping)?;
+        self.longitudinal.validate()?;
+        self.limits.validate()
+    }
+}
+
+/// What [`Stanley::step`] reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StanleyInput<S> {
+    /// The trajectory reference at this instant (for the speed law).
+    pub reference: RefSample<S>,
+    /// The path point closest to the front axle ([`Stanley::front_axle`] of the pose).
+    pub front: PathPoint<S>,
+    /// Measured rear-axle pose.
+    pub pose: Pose<S>,
+    /// Measured speed v, m/s.
+    pub speed: S,
+    /// Measured front-wheel angle phi_r, rad (for the yaw-rate damping).
+    pub steering: S,
+}
+
+/// One step's result, term by term.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StanleyOutput<S> {
+    /// Front-axle cross-track error e_fa, m (positive: left of the path).
+    pub cross_track_error: S,
+    /// Heading error theta_p - theta, rad (the heading term).
+    pub heading_term: S,
+    /// -atan(k e_fa / (k_soft + v)), rad.
+    pub cross_track_term: S,
+    /// -k_yaw (w - w_p), rad (0 with k_yaw = 0).
+    pub yaw_damping_term: S,
+    /// Steering command after the limit, rad.
+    pub steering: S,
+    /// The speed law's terms and speed command.
+    pub longitudinal: LongitudinalOutput<S>,
+    /// A command limit (steering or speed) was active.
+    pub limited: bool,
+}
+
+/// The Stanley lateral law with a longitudinal law, over scalar `S`. Stateless.
+#[derive(Clone, Copy, Debug)]
+pub struct Stanley<S> {
+    wheelbase: S,
+    inv_wheelbase: S,
+    gain: S,
+    softening: S,
+    yaw_damping: S,
+    limits: Limits<S>,
+    longitudinal: LongitudinalLaw<S>,
+}
+
+impl<S: Real> Stanley<S> {
+    /// Validates `config` and converts it to `S`.
+    pub fn new(config: &StanleyConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Stanley {
+            wheelbase: S::from_f64(config.wheelbase),
+            inv_wheelbase: S::from_f64(1.0 / config.wheelbase),
+            gain: S::from_f64(config.gain),
+            softening: S::from_f64(config.softening),
+            yaw_damping: S::from_f64(config.yaw_damping),
+            limits: Limits::new(&config.limits),
+            longitudinal: LongitudinalLaw::new(&config.longitudinal, &config.limits)?,
+        })
+    }
+
+    /// The front-axle centre of a rear-axle pose: the point whose closest path point the law
+    /// expects as `input.front`.
+    #[inline]
+    pub fn front_axle(&self, pose: &Pose<S>) -> Pose<S> {
+        control_point(pose, self.wheelbase)
+    }
+
+    /// One control period. Never fails; allocation-free.
+    pub fn step(&mut self, input: &StanleyInput<S>) -> StanleyOutput<S> {
+        let lim = self.limits;
+        let pose = &input.pose;
+        let p = &input.front.pose;
+        let (sin_r, cos_r) = pose.theta.sin_cos();
+        let fx = pose.x + self.wheelbase * cos_r;
+        let fy = pose.y + self.wheelbase * sin_r;
+        let (sin_p, cos_p) = p.theta.sin_cos();
+        let cross_track_error = -sin_p * (fx - p.x) + cos_p * (fy - p.y);
+        let heading_term = wrap_angle(p.theta - pose.theta);
+
+        let v = input.speed.max(S::zero());
+        let cross_track_term = -(self.gain * cross_track_error / (self.softening + v)).atan();
+        let yaw_damping_term = if self.yaw_damping > S::zero() {
+            let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
+            let w = bicycle_turn_rate(input.speed, phi_r, self.inv_wheelbase);
+            -self.yaw_damping * (w - input.speed * input.front.curvature)
+        } else {
+            S::zero()
+        };
+        let steering_raw = heading_term + cross_track_term + yaw_damping_term;
+        let steering = lim.steering(steering_raw, S::zero());
+
+        let longitudinal = self.longitudinal.step(&LongitudinalInput {
+            reference: input.reference,
+            pose: *pose,
+            speed: input.speed,
+        });
+        StanleyOutput {
+            cross_track_error,
+            heading_term,
+            cross_track_term,
+            yaw_damping_term,
+            steering,
+            longitudinal,
+            limited: steering != steering_raw || longitudinal.limited,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn left_of_a_straight_path_it_steers_right() {
+        let mut st = Stanley::<f64>::new(&StanleyConfig::default()).unwrap();
+        let input = StanleyInput {
+            front: PathPoint {
+                pose: Pose::new(2.0, 0.0, 0.0),
+                curvature: 0.0,
+                s: 2.0,
+            },
+            pose: Pose::new(0.0, 0.3, 0.0),
+            speed: 1.5,
+            ..StanleyInput::default()
+        };
+        let out = st.step(&input);
+        assert!((out.cross_track_error - 0.3).abs() < 1e-15);
+        // -atan(2.5 * 0.3 / 2.5) = -atan(0.3).
+        assert!((out.steering + 0.3f64.atan()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_a_zero_softening() {
+        let cfg = StanleyConfig {
+            softening: 0.0,
+            ..StanleyConfig::default()
+        };
+        assert_eq!(
+            Stanley::<f64>::new(&cfg).err(),
+            Some(ConfigError::NotPositive {
+                parameter: "softening"
+            })
+        );
+    }
+}
