@@ -24,9 +24,9 @@
 //! +-steering_max; a NaN from a non-finite input becomes 0 rad.
 //!
 //! **Default tuning** (ours, on the Solea & Nunes path with the sim's car: wheelbase 2 m, steering
-//! wn = 2 pi 5 rad/s, D = 0.7, speed lag 0.25 s, 1 kHz): k = 0.3 s, l_min = 1.0 m. Smaller
-//! look-aheads cut the 2 m quarter turns less but oscillate against the steering lag; see
-//! `tests/control_baselines.rs` for the errors they give.
+//! wn = 2 pi 5 rad/s, D = 0.7, speed lag 0.25 s, 1 kHz): k = 0.2 s, l_min = 0.5 m, max lateral
+//! error 0.023 m in case A. Longer look-aheads cut the turns' curvature changes more: (k, l_min) = (0.3 s, 0.7 m) gives 0.049 m, (0.2 s, 0.8 m) 0.051 m, above the
+//! sim's 0.05 m convergence band (`tests/control_baselines.rs`, test `tune`).
 
 use super::config::{positive, CarLimits, Limits};
 use super::longitudinal::{
@@ -44,9 +44,9 @@ use crate::scalar::Real;
 pub struct PurePursuitConfig {
     /// Wheelbase l, m (> 0). Default 2 (the sim's car).
     pub wheelbase: f64,
-    /// k, the look-ahead's speed gain, s (>= 0). Default 0.3 (our tuning, module docs).
+    /// k, the look-ahead's speed gain, s (>= 0). Default 0.2 (our tuning, module docs).
     pub look_ahead_gain: f64,
-    /// l_min, the look-ahead at rest, m (> 0). Default 1.0 (our tuning, module docs).
+    /// l_min, the look-ahead at rest, m (> 0). Default 0.5 (our tuning, module docs).
     pub look_ahead_min: f64,
     /// The speed law.
     pub longitudinal: LongitudinalConfig,
@@ -58,8 +58,8 @@ impl Default for PurePursuitConfig {
     fn default() -> Self {
         PurePursuitConfig {
             wheelbase: 2.0,
-            look_ahead_gain: 0.3,
-            look_ahead_min: 1.0,
+            look_ahead_gain: 0.2,
+            look_ahead_min: 0.5,
             longitudinal: LongitudinalConfig::default(),
             limits: CarLimits::default(),
         }
@@ -236,7 +236,7 @@ mod tests {
     #[test]
     fn past_the_end_the_goal_is_extended_along_the_tangent() {
         let mut pp = PurePursuit::<f64>::new(&PurePursuitConfig::default()).unwrap();
-        // Path ends at s = 10 (x = 10), car at x = 9.8 on it, 0.1 m left: l_d = 1.0 at rest.
+        // Path ends at s = 10 (x = 10), car at x = 9.8 on it, 0.1 m left: l_d = 0.5 at rest.
         let input = PurePursuitInput {
             foot: point(9.8, 0.0, 0.0, 9.8),
             goal: point(10.0, 0.0, 0.0, 10.0),
@@ -244,7 +244,7 @@ mod tests {
             ..PurePursuitInput::default()
         };
         let out = pp.step(&input);
-        assert!((out.goal_extension - 0.8).abs() < 1e-12);
+        assert!((out.goal_extension - 0.3).abs() < 1e-12);
         assert!(!out.guarded && out.steering < 0.0);
     }
 

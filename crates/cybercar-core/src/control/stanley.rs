@@ -14,13 +14,24 @@
 //! move at v_f along heading theta + phi, so e_fa' = -v_f sin(atan(k e_fa / (k_soft + v))) ~
 //! -k v e_fa / (k_soft + v): an exponential approach at rate ~ k (1/s) once v >> k_soft.
 //!
+//! **Which path.** Classic Stanley follows a path drawn for the *front* axle
+//! (`rear_axle_path = false`): `input.point` is the path point closest to the front axle. The
+//! planner's trajectory is drawn for the *rear* axle, and a front axle kept on it makes the rear
+//! axle cut every turn by R - sqrt(R^2 - l^2) (1 m on a 2.5 m radius with l = 2 m). With
+//! `rear_axle_path = true` (the default) the law follows the front-axle path of the rear-axle
+//! path instead, the curve a car whose rear axle stays on the path draws with its front axle:
+//! from the rear axle's closest path point p (`input.point`), the desired front-axle point is
+//! p + l (cos theta_p, sin theta_p) and its tangent heading theta_p + atan(l kappa_p), the
+//! direction the front wheels move in. The law is Stanley's unchanged on that curve.
+//!
 //! The speed command is the [`LongitudinalLaw`]'s (Stanley is lateral only).
 //!
 //! **Singularities.** k_soft > 0 by validation (no division by v); negative measured speeds count
 //! as 0 in the softening; the measured steering angle is clamped to +-steering_max before tan();
 //! the command is clamped to +-steering_max and a NaN from a non-finite input becomes 0.
 //!
-//! **Default tuning** (ours, on the Solea & Nunes path with the sim's car): k = 2.5 1/s,
+//! **Default tuning** (ours, on the Solea & Nunes path with the sim's car): the rear-axle path,
+//! k = 2.5 1/s,
 //! k_soft = 1 m/s (Hoffmann et al. use k_soft of order 1 m/s too), k_yaw = 0 s (the
 //! 5 Hz steering servo needs no extra damping at the path's 1-2 m/s; the term stays available).
 
@@ -47,6 +58,10 @@ pub struct StanleyConfig {
     pub softening: f64,
     /// k_yaw, the yaw-rate damping, s (>= 0; 0 turns it off). Default 0.
     pub yaw_damping: f64,
+    /// True: the path is the rear axle's and the law follows its front-axle path (module docs);
+    /// false: classic Stanley, the path is the front axle's. Default true (the planner's
+    /// trajectory is the rear axle's).
+    pub rear_axle_path: bool,
     /// The speed law.
     pub longitudinal: LongitudinalConfig,
     /// Actuator limits (steering_max and the speed limits are used).
@@ -60,6 +75,7 @@ impl Default for StanleyConfig {
             gain: 2.5,
             softening: 1.0,
             yaw_damping: 0.0,
+            rear_axle_path: true,
             longitudinal: LongitudinalConfig::default(),
             limits: CarLimits::default(),
         }
@@ -83,8 +99,9 @@ impl StanleyConfig {
 pub struct StanleyInput<S> {
     /// The trajectory reference at this instant (for the speed law).
     pub reference: RefSample<S>,
-    /// The path point closest to the front axle ([`Stanley::front_axle`] of the pose).
-    pub front: PathPoint<S>,
+    /// With `rear_axle_path` the path point closest to the rear axle, else the one closest to
+    /// the front axle ([`Stanley::front_axle`] of the pose).
+    pub point: PathPoint<S>,
     /// Measured rear-axle pose.
     pub pose: Pose<S>,
     /// Measured speed v, m/s.
@@ -96,9 +113,10 @@ pub struct StanleyInput<S> {
 /// One step's result, term by term.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StanleyOutput<S> {
-    /// Front-axle cross-track error e_fa, m (positive: left of the path).
+    /// Front-axle cross-track error e_fa, m (positive: left of the path the front axle follows).
     pub cross_track_error: S,
-    /// Heading error theta_p - theta, rad (the heading term).
+    /// Heading error theta_p - theta, rad (the heading term), with theta_p the tangent heading of
+    /// the path the front axle follows.
     pub heading_term: S,
     /// -atan(k e_fa / (k_soft + v)), rad.
     pub cross_track_term: S,
@@ -120,6 +138,7 @@ pub struct Stanley<S> {
     gain: S,
     softening: S,
     yaw_damping: S,
+    rear_axle_path: bool,
     limits: Limits<S>,
     longitudinal: LongitudinalLaw<S>,
 }
@@ -134,13 +153,14 @@ impl<S: Real> Stanley<S> {
             gain: S::from_f64(config.gain),
             softening: S::from_f64(config.softening),
             yaw_damping: S::from_f64(config.yaw_damping),
+            rear_axle_path: config.rear_axle_path,
             limits: Limits::new(&config.limits),
             longitudinal: LongitudinalLaw::new(&config.longitudinal, &config.limits)?,
         })
     }
 
-    /// The front-axle centre of a rear-axle pose: the point whose closest path point the law
-    /// expects as `input.front`.
+    /// The front-axle centre of a rear-axle pose: the point whose closest path point the classic
+    /// law (`rear_axle_path = false`) expects as `input.point`.
     #[inline]
     pub fn front_axle(&self, pose: &Pose<S>) -> Pose<S> {
         control_point(pose, self.wheelbase)
@@ -150,20 +170,33 @@ impl<S: Real> Stanley<S> {
     pub fn step(&mut self, input: &StanleyInput<S>) -> StanleyOutput<S> {
         let lim = self.limits;
         let pose = &input.pose;
-        let p = &input.front.pose;
+        let point = &input.point;
+        let p = &point.pose;
         let (sin_r, cos_r) = pose.theta.sin_cos();
         let fx = pose.x + self.wheelbase * cos_r;
         let fy = pose.y + self.wheelbase * sin_r;
-        let (sin_p, cos_p) = p.theta.sin_cos();
-        let cross_track_error = -sin_p * (fx - p.x) + cos_p * (fy - p.y);
-        let heading_term = wrap_angle(p.theta - pose.theta);
+        // The desired front-axle point and the heading of the path it follows.
+        let (px, py, theta_p) = if self.rear_axle_path {
+            let (sin_p, cos_p) = p.theta.sin_cos();
+            let phi_d = (self.wheelbase * point.curvature).atan();
+            (
+                p.x + self.wheelbase * cos_p,
+                p.y + self.wheelbase * sin_p,
+                p.theta + phi_d,
+            )
+        } else {
+            (p.x, p.y, p.theta)
+        };
+        let (sin_p, cos_p) = theta_p.sin_cos();
+        let cross_track_error = -sin_p * (fx - px) + cos_p * (fy - py);
+        let heading_term = wrap_angle(theta_p - pose.theta);
 
         let v = input.speed.max(S::zero());
         let cross_track_term = -(self.gain * cross_track_error / (self.softening + v)).atan();
         let yaw_damping_term = if self.yaw_damping > S::zero() {
             let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
             let w = bicycle_turn_rate(input.speed, phi_r, self.inv_wheelbase);
-            -self.yaw_damping * (w - input.speed * input.front.curvature)
+            -self.yaw_damping * (w - input.speed * point.curvature)
         } else {
             S::zero()
         };
@@ -195,8 +228,8 @@ mod tests {
     fn left_of_a_straight_path_it_steers_right() {
         let mut st = Stanley::<f64>::new(&StanleyConfig::default()).unwrap();
         let input = StanleyInput {
-            front: PathPoint {
-                pose: Pose::new(2.0, 0.0, 0.0),
+            point: PathPoint {
+                pose: Pose::new(0.0, 0.0, 0.0),
                 curvature: 0.0,
                 s: 2.0,
             },
@@ -208,6 +241,26 @@ mod tests {
         assert!((out.cross_track_error - 0.3).abs() < 1e-15);
         // -atan(2.5 * 0.3 / 2.5) = -atan(0.3).
         assert!((out.steering + 0.3f64.atan()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn on_a_circle_with_the_rear_axle_on_it_the_steering_is_the_circles() {
+        // Rear axle on a circle of radius 4 m at (4, 0) heading north: the front-axle path's
+        // tangent is theta + atan(l kappa), the front axle lies on it, so phi = atan(l / R).
+        let mut st = Stanley::<f64>::new(&StanleyConfig::default()).unwrap();
+        let input = StanleyInput {
+            point: PathPoint {
+                pose: Pose::new(4.0, 0.0, core::f64::consts::FRAC_PI_2),
+                curvature: 0.25,
+                s: 0.0,
+            },
+            pose: Pose::new(4.0, 0.0, core::f64::consts::FRAC_PI_2),
+            speed: 1.5,
+            ..StanleyInput::default()
+        };
+        let out = st.step(&input);
+        assert!(out.cross_track_error.abs() < 1e-15);
+        assert!((out.steering - 0.5f64.atan()).abs() < 1e-15);
     }
 
     #[test]
