@@ -139,5 +139,75 @@ fn controllers(c: &mut Criterion) {
     bench_scalar::<Fix>(c, "fix");
 }
 
-criterion_group!(benches, calibration, controllers);
+/// The baselines of issue 11, one step each in f64 (target <= 100 ns), in the situation of
+/// [`tracking_input`]: the rear axle's foot point 2 cm right of the car, the goal / front points
+/// ahead on the same 10 m radius.
+fn baselines(cr: &mut Criterion) {
+    use cybercar::control::{
+        Kanayama, KanayamaConfig, KanayamaInput, Lqr, LqrConfig, LqrInput, PurePursuit,
+        PurePursuitConfig, PurePursuitInput, Stanley, StanleyConfig, StanleyInput,
+    };
+    let t = tracking_input::<f64>();
+    let on_circle = |ds: f64| {
+        // The 10 m radius circle through the reference pose, ds m of arc further.
+        let (r, th) = (10.0, 0.3 + ds / 10.0);
+        let (cx, cy) = (20.0 - r * 0.3f64.sin(), 7.5 + r * 0.3f64.cos());
+        PathPoint {
+            pose: Pose::new(cx + r * th.sin(), cy - r * th.cos(), th),
+            curvature: 0.1,
+            s: 10.0 + ds,
+        }
+    };
+    let foot = on_circle(-0.02);
+
+    let mut pp = PurePursuit::<f64>::new(&PurePursuitConfig::default()).unwrap();
+    let goal = on_circle(pp.look_ahead(t.speed) - 0.02);
+    let input = PurePursuitInput {
+        reference: t.reference,
+        foot,
+        goal,
+        pose: t.pose,
+        speed: t.speed,
+    };
+    cr.bench_function("pure_pursuit/f64", |b| {
+        b.iter(|| pp.step(black_box(&input)))
+    });
+
+    let mut st = Stanley::<f64>::new(&StanleyConfig::default()).unwrap();
+    let input = StanleyInput {
+        reference: t.reference,
+        point: foot,
+        pose: t.pose,
+        speed: t.speed,
+        steering: t.steering,
+    };
+    cr.bench_function("stanley/f64", |b| b.iter(|| st.step(black_box(&input))));
+    let mut st_damped = Stanley::<f64>::new(&StanleyConfig {
+        yaw_damping: 0.1,
+        ..StanleyConfig::default()
+    })
+    .unwrap();
+    cr.bench_function("stanley_yaw_damping/f64", |b| {
+        b.iter(|| st_damped.step(black_box(&input)))
+    });
+
+    let mut ka = Kanayama::<f64>::new(&KanayamaConfig::default()).unwrap();
+    let input = KanayamaInput {
+        reference: t.reference,
+        pose: t.pose,
+        speed: t.speed,
+    };
+    cr.bench_function("kanayama/f64", |b| b.iter(|| ka.step(black_box(&input))));
+
+    let mut lqr = Lqr::<f64>::new(&LqrConfig::default()).unwrap();
+    let input = LqrInput {
+        reference: t.reference,
+        foot,
+        pose: t.pose,
+        speed: t.speed,
+    };
+    cr.bench_function("lqr/f64", |b| b.iter(|| lqr.step(black_box(&input))));
+}
+
+criterion_group!(benches, calibration, controllers, baselines);
 criterion_main!(benches);

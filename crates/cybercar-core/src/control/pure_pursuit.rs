@@ -9,6 +9,9 @@
 //! phi   = atan(2 l sin(alpha) / L)                 (L = |G - rear axle|, the chord)
 //! ```
 //!
+//! computed without the angle: with (x_c, y_c) the goal in the car's frame, sin(alpha) = y_c / L
+//! and 2 sin(alpha) / L = 2 y_c / L^2 (one sin_cos of the heading instead of an atan2 and a sin).
+//!
 //! 2 sin(alpha) / L is the curvature of the circle through the rear axle, tangent to the heading,
 //! through G; with the chord (not l_d, the arc length) it is exact, so on a circle the law has no
 //! steady-state error. The caller supplies G: [`PurePursuit::look_ahead`] gives l_d for the
@@ -33,7 +36,6 @@ use super::longitudinal::{
     wheelbase, LongitudinalConfig, LongitudinalInput, LongitudinalLaw, LongitudinalOutput,
 };
 use super::ConfigError;
-use crate::angle::wrap_angle;
 use crate::reference::{PathPoint, Pose, RefSample};
 use crate::scalar::Real;
 
@@ -95,16 +97,14 @@ pub struct PurePursuitInput<S> {
 /// One step's result, term by term.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PurePursuitOutput<S> {
-    /// Lateral offset of the rear axle from its foot point, m (positive: left of the path).
-    pub lateral_error: S,
     /// Look-ahead distance l_d = k v + l_min, m.
     pub look_ahead: S,
     /// Arc length by which the goal was extended past the path's end, m (0 inside the path).
     pub goal_extension: S,
     /// Chord L from the rear axle to the goal, m, after the guard.
     pub chord: S,
-    /// Bearing alpha of the goal from the heading, rad.
-    pub alpha: S,
+    /// sin(alpha) of the goal's bearing alpha from the heading (positive: goal to the left).
+    pub sin_alpha: S,
     /// Curvature of the pursuit circle 2 sin(alpha) / L, 1/m.
     pub curvature: S,
     /// Steering command after the limit, rad.
@@ -160,19 +160,21 @@ impl<S: Real> PurePursuit<S> {
         let pose = &input.pose;
         let foot = &input.foot;
         let goal = &input.goal;
-        let (sin_f, cos_f) = foot.pose.theta.sin_cos();
-        let lateral_error = -sin_f * (pose.x - foot.pose.x) + cos_f * (pose.y - foot.pose.y);
-
         let look_ahead = self.look_ahead(input.speed);
         let goal_extension = (foot.s + look_ahead - goal.s).max(S::zero());
-        let (sin_g, cos_g) = goal.pose.theta.sin_cos();
-        let gx = goal.pose.x + goal_extension * cos_g - pose.x;
-        let gy = goal.pose.y + goal_extension * sin_g - pose.y;
-        let alpha = wrap_angle(gy.atan2(gx) - pose.theta);
+        let (mut gx, mut gy) = (goal.pose.x - pose.x, goal.pose.y - pose.y);
+        if goal_extension > S::zero() {
+            let (sin_g, cos_g) = goal.pose.theta.sin_cos();
+            gx += goal_extension * cos_g;
+            gy += goal_extension * sin_g;
+        }
+        let (sin_r, cos_r) = pose.theta.sin_cos();
+        let lateral = -sin_r * gx + cos_r * gy;
         let chord_raw = (gx * gx + gy * gy).sqrt();
         let guarded = !(chord_raw >= self.chord_min);
         let chord = if guarded { self.chord_min } else { chord_raw };
-        let curvature = (alpha.sin() + alpha.sin()) / chord;
+        let sin_alpha = (lateral / chord).clamp(-S::one(), S::one());
+        let curvature = (sin_alpha + sin_alpha) / chord;
         let steering_raw = (self.wheelbase * curvature).atan();
         let steering = self.limits.steering(steering_raw, S::zero());
 
@@ -182,11 +184,10 @@ impl<S: Real> PurePursuit<S> {
             speed: input.speed,
         });
         PurePursuitOutput {
-            lateral_error,
             look_ahead,
             goal_extension,
             chord,
-            alpha,
+            sin_alpha,
             curvature,
             steering,
             longitudinal,
@@ -230,7 +231,6 @@ mod tests {
         // Exact geometry; 1e-12 allows for the rounding of a few trig calls.
         assert!((out.curvature - 1.0 / r).abs() < 1e-12);
         assert!((out.steering - (2.0f64 / r).atan()).abs() < 1e-12);
-        assert_eq!(out.lateral_error, 0.0);
     }
 
     #[test]

@@ -176,20 +176,25 @@ impl<S: Real> Stanley<S> {
         let fx = pose.x + self.wheelbase * cos_r;
         let fy = pose.y + self.wheelbase * sin_r;
         // The desired front-axle point and the heading of the path it follows.
-        let (px, py, theta_p) = if self.rear_axle_path {
-            let (sin_p, cos_p) = p.theta.sin_cos();
-            let phi_d = (self.wheelbase * point.curvature).atan();
+        let (sin_p, cos_p) = p.theta.sin_cos();
+        let (px, py, sin_t, cos_t, phi_d) = if self.rear_axle_path {
+            // The front-axle path's tangent is the rear path's turned by phi_d = atan(l kappa):
+            // cos(phi_d) = 1 / sqrt(1 + (l kappa)^2), sin(phi_d) = l kappa cos(phi_d).
+            let lk = self.wheelbase * point.curvature;
+            let cos_phi = S::one() / (S::one() + lk * lk).sqrt();
+            let sin_phi = lk * cos_phi;
             (
                 p.x + self.wheelbase * cos_p,
                 p.y + self.wheelbase * sin_p,
-                p.theta + phi_d,
+                sin_p * cos_phi + cos_p * sin_phi,
+                cos_p * cos_phi - sin_p * sin_phi,
+                lk.atan(),
             )
         } else {
-            (p.x, p.y, p.theta)
+            (p.x, p.y, sin_p, cos_p, S::zero())
         };
-        let (sin_p, cos_p) = theta_p.sin_cos();
-        let cross_track_error = -sin_p * (fx - px) + cos_p * (fy - py);
-        let heading_term = wrap_angle(theta_p - pose.theta);
+        let cross_track_error = -sin_t * (fx - px) + cos_t * (fy - py);
+        let heading_term = wrap_angle(wrap_angle(p.theta - pose.theta) + phi_d);
 
         let v = input.speed.max(S::zero());
         let cross_track_term = -(self.gain * cross_track_error / (self.softening + v)).atan();
