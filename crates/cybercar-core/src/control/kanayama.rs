@@ -193,11 +193,13 @@ mod tests {
     fn errors_are_in_the_vehicle_frame() {
         // Car heading north at the origin; reference 1 m north, 0.5 m west: 1 m ahead, 0.5 m left.
         let mut k = Kanayama::<f64>::new(&KanayamaConfig::default()).unwrap();
-        let mut input = KanayamaInput::default();
-        input.pose = Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2);
+        let mut input = KanayamaInput {
+            pose: Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2),
+            speed: 1.0,
+            ..KanayamaInput::default()
+        };
         input.reference.pose = Pose::new(-0.5, 1.0, core::f64::consts::FRAC_PI_2);
         input.reference.v = 1.0;
-        input.speed = 1.0;
         let out = k.step(&input);
         assert!((out.x_error - 1.0).abs() < 1e-15);
         assert!((out.y_error - 0.5).abs() < 1e-15);
@@ -210,9 +212,11 @@ mod tests {
     #[test]
     fn at_rest_the_steering_holds_the_feedforward_angle() {
         let mut k = Kanayama::<f64>::new(&KanayamaConfig::default()).unwrap();
-        let mut input = KanayamaInput::default();
+        let mut input = KanayamaInput {
+            pose: Pose::new(0.0, -0.3, 0.2),
+            ..KanayamaInput::default()
+        };
         input.reference.curvature = 0.2;
-        input.pose = Pose::new(0.0, -0.3, 0.2);
         let out = k.step(&input);
         assert_eq!(out.law_weight, 0.0);
         assert_eq!(out.steering, (2.0f64 * 0.2).atan());

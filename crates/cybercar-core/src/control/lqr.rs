@@ -189,7 +189,7 @@ fn riccati(
         let wa = w_inv * ak;
         let h_next = h + ak.transpose() * h * wa;
         let g_next = g + ak * w_inv * g * ak.transpose();
-        ak = ak * wa;
+        ak *= wa;
         let change = (h_next - h).abs().max();
         h = h_next;
         g = g_next;

@@ -171,7 +171,9 @@ impl<S: Real> PurePursuit<S> {
         let (sin_r, cos_r) = pose.theta.sin_cos();
         let lateral = -sin_r * gx + cos_r * gy;
         let chord_raw = (gx * gx + gy * gy).sqrt();
-        let guarded = !(chord_raw >= self.chord_min);
+        // A NaN chord (non-finite input) counts as too short.
+        let chord_ok = chord_raw >= self.chord_min;
+        let guarded = !chord_ok;
         let chord = if guarded { self.chord_min } else { chord_raw };
         let sin_alpha = (lateral / chord).clamp(-S::one(), S::one());
         let curvature = (sin_alpha + sin_alpha) / chord;
