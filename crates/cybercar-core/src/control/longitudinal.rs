@@ -175,6 +175,38 @@ mod tests {
     }
 
     #[test]
+    fn error_dynamics_have_the_documented_poles() {
+        // Straight path, car 0.5 m behind at the reference speed, speed lag tau = 0.25 s:
+        // tau e'' + (1 + k_v) e' + k_x e = 0, i.e. e'' + 6 e' + 6 e = 0, poles -3 +- sqrt(3).
+        let law =
+            LongitudinalLaw::<f64>::new(&LongitudinalConfig::default(), &CarLimits::default())
+                .unwrap();
+        let (dt, tau) = (1e-4, 0.25);
+        let mut input = LongitudinalInput::default();
+        input.reference.v = 1.0;
+        input.speed = 1.0;
+        input.pose.x = -0.5;
+        let steps = 20_000; // 2 s
+        for k in 0..steps {
+            input.reference.pose.x = k as f64 * dt; // the virtual car at 1 m/s
+            let v_c = law.step(&input).speed;
+            let a = (v_c - input.speed) / tau;
+            input.pose.x += input.speed * dt + 0.5 * a * dt * dt;
+            input.speed += a * dt;
+        }
+        input.reference.pose.x = steps as f64 * dt;
+        let e = law.step(&input).along_error;
+        let (p1, p2) = (-3.0 + 3f64.sqrt(), -3.0 - 3f64.sqrt());
+        // e(0) = -0.5, e'(0) = 0.
+        let a1 = -0.5 * p2 / (p2 - p1);
+        let a2 = 0.5 * p1 / (p2 - p1);
+        let exact = a1 * (p1 * 2.0).exp() + a2 * (p2 * 2.0).exp();
+        // Explicit integration at 0.1 ms against poles of at most 4.7 rad/s: the global error
+        // is O(dt |p|) of the 0.05 m signal, about 2e-5 m; 1e-4 m bound.
+        assert!((e - exact).abs() < 1e-4, "e(2 s) = {e}, exact {exact}");
+    }
+
+    #[test]
     fn rejects_a_negative_gain() {
         let cfg = LongitudinalConfig {
             speed_gain: -1.0,
