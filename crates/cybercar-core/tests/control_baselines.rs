@@ -485,38 +485,35 @@ fn non_finite_inputs_give_limited_commands() {
     assert_eq!(o.longitudinal.speed, 0.0);
 }
 
-/// Tuning sweeps (run by hand: `-- --ignored tune --nocapture`).
+/// The pure-pursuit tuning the module docs quote: longer look-aheads cut the turns more, and
+/// (0.3 s, 0.7 m) or (0.2 s, 0.8 m) would leave the sim's 0.05 m convergence band nearly or
+/// actually exceeded in case A, hence the default (0.2 s, 0.5 m).
 #[test]
-#[ignore]
-fn tune() {
-    let start = Pose::new(1.0, 9.0, PI / 8.0);
-    let mut jobs = Vec::new();
-    for &(k, lmin) in &[(0.2, 0.5), (0.3, 0.5), (0.2, 0.8), (0.1, 0.6), (0.3, 0.7)] {
-        let mut c = Configs::default();
-        c.pp.look_ahead_gain = k;
-        c.pp.look_ahead_min = lmin;
-        jobs.push((format!("pp k={k} lmin={lmin}"), Kind::PurePursuit, c));
-    }
-    for &(g, soft) in &[(2.5, 1.0), (1.0, 1.0), (5.0, 1.0)] {
-        let mut c = Configs::default();
-        c.st.gain = g;
-        c.st.softening = soft;
-        jobs.push((format!("stanley k={g} soft={soft}"), Kind::Stanley, c));
-    }
-    let h: Vec<_> = jobs
+fn longer_pure_pursuit_look_aheads_cut_the_turns_more() {
+    let h: Vec<_> = [(0.3, 0.7), (0.2, 0.8)]
         .into_iter()
-        .map(|(name, kind, c)| {
+        .map(|(k, l_min)| {
             std::thread::spawn(move || {
-                let a = run_with(kind, None, &c);
-                let b = run_with(kind, Some(start), &c);
-                eprintln!(
-                    "{name}: A ye {:.4} path {:.4} xe {:.4} aw {:.4} steer {:.3} | B conv {:.2} aw {:.3}",
-                    a.max_ye, a.max_path, a.max_xe, a.aw, a.peak_steer, b.converge, b.aw
-                );
+                let mut c = Configs::default();
+                c.pp.look_ahead_gain = k;
+                c.pp.look_ahead_min = l_min;
+                run_with(Kind::PurePursuit, None, &c).max_ye
             })
         })
         .collect();
-    for h in h {
-        h.join().unwrap();
-    }
+    let e: Vec<f64> = h.into_iter().map(|h| h.join().unwrap()).collect();
+    let default = case_a()[0].max_ye;
+    eprintln!(
+        "pure pursuit max |y_e|: default {default}, (0.3, 0.7) {}, (0.2, 0.8) {}",
+        e[0], e[1]
+    );
+    // Measured 0.023, 0.049, 0.051 m (the docs' numbers); 1 mm bands: the run is deterministic,
+    // the band only absorbs libm differences between platforms.
+    assert!((default - 0.0231).abs() < 1e-3, "default {default}");
+    assert!((e[0] - 0.0489).abs() < 1e-3, "(0.3, 0.7): {}", e[0]);
+    assert!(
+        (e[1] - 0.0509).abs() < 1e-3 && e[1] > CONVERGE_M,
+        "(0.2, 0.8): {}",
+        e[1]
+    );
 }
