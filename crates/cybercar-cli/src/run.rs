@@ -9,7 +9,7 @@ use cybercar_sim::Scenario;
 pub struct RunArgs {
     /// A built-in scenario name (see `cybercar list`) or a path to a scenario TOML file.
     pub scenario: String,
-    /// Print one JSON object {"scenario": NAME, "metrics": {...}} instead of a table.
+    /// Print one JSON object {"scenario": NAME, "metrics": {...}, "comfort_class": {...}} instead of a table.
     #[arg(long)]
     pub json: bool,
     /// Seed of the noise generators (overrides the scenario's `seed`).
@@ -41,7 +41,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     crate::run_outputs::write(&args.outputs, &log)?;
     let mut out = String::new();
     if args.json {
-        let obj = serde_json::json!({ "scenario": sc.name, "metrics": log.metrics });
+        // `comfort_class`: the ISO 2631-1 Annex C labels of the overall values (text, so beside
+        // the numeric `metrics`; their indices are the `comfort_class_index_*` metrics).
+        let classes = cybercar_sim::iso2631::comfort_classes(&log.metrics);
+        let obj = serde_json::json!({
+            "scenario": sc.name,
+            "metrics": log.metrics,
+            "comfort_class": classes,
+        });
         out.push_str(&serde_json::to_string(&obj)?);
         out.push('\n');
     } else {
@@ -49,6 +56,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         let width = log.metrics.keys().map(|k| k.len()).max().unwrap_or(0);
         for (k, v) in &log.metrics {
             out.push_str(&format!("  {k:<width$}  {:>12}\n", fmt_metric(*v)));
+        }
+        for (axis, label) in cybercar_sim::iso2631::comfort_classes(&log.metrics) {
+            out.push_str(&format!("  comfort_class ({axis}): {label}\n"));
         }
     }
     // One write of the whole output: nothing partial on stdout if formatting failed above.

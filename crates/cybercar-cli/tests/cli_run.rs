@@ -57,9 +57,12 @@ fn run_json_is_one_object_with_every_metric_key() {
     for k in cybercar_sim::metrics::TABLE4_KEYS
         .iter()
         .chain(cybercar_sim::metrics::EXTRA_KEYS.iter())
+        .chain(cybercar_sim::metrics::COMFORT_KEYS.iter())
     {
         assert!(m.contains_key(*k), "missing {k}");
     }
+    // No accelerations in Soysal's velocity / direction experiment: no comfort class.
+    assert_eq!(v["comfort_class"], serde_json::json!({}));
     // Table 4's rows do not apply to Soysal's velocity / direction experiment: null.
     assert!(m["max_lateral_error_m"].is_null());
     assert!(m["rms_velocity_error_m_s"].as_f64().unwrap() > 0.0);

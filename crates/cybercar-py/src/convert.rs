@@ -19,7 +19,8 @@ pub fn rows_to_array<'py, const K: usize>(
 }
 
 /// The run as `{"scenario", "vehicle", "time", "channels": {topic: {field: array}},
-/// "planned_path", "waypoints", "metrics"}`; columns move into numpy without a copy.
+/// "planned_path", "waypoints", "metrics", "comfort_class"}` (`comfort_class`: the ISO 2631-1
+/// Annex C labels, `{"unweighted": .., "weighted": ..}`); columns move into numpy without a copy.
 pub fn runlog_to_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("scenario", &log.scenario)?;
@@ -37,6 +38,11 @@ pub fn runlog_to_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>
         metrics.set_item(k, *v)?;
     }
     out.set_item("metrics", metrics)?;
+    let classes = PyDict::new(py);
+    for (axis, label) in cybercar_sim::iso2631::comfort_classes(&log.metrics) {
+        classes.set_item(axis, label)?;
+    }
+    out.set_item("comfort_class", classes)?;
     out.set_item("time", log.time.into_pyarray(py))?;
     let channels = PyDict::new(py);
     for channel in log.channels {

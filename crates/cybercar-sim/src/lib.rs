@@ -9,7 +9,8 @@
 //!   on the steering command by default (the table in its docs gives the reasons).
 //! - [`scenario`]: TOML scenarios and the 12 built-ins; [`plan`] and [`laws`] adapt them to the
 //!   core planner and controllers; [`runner`] runs the loop into a [`RunLog`]; [`metrics`] and
-//!   [`table4`] compute and compare Table 4.
+//!   [`table4`] compute and compare Table 4; [`iso2631`] weights the accelerations (Wd) and
+//!   classes the comfort (Annex C).
 //!
 //! Quick start:
 //! ```
@@ -27,6 +28,7 @@
 pub mod actuators;
 pub mod error;
 pub mod integrate;
+pub mod iso2631;
 pub mod laws;
 pub mod log;
 pub mod metrics;

@@ -16,6 +16,21 @@
 //!   or the first disturbance.
 //! - chattering index: total variation of the command per second, sum |u_k - u_{k-1}| / duration
 //!   (rad/s for steering; N m/s for torque, mean of the two motors).
+//! - ISO 2631-1 weighted accelerations (`rms_*_accel_weighted_m_s2`, `overall_rms_accel_weighted_m_s2`):
+//!   the same two accelerations through the Wd weighting ([`crate::iso2631::WdFilter`], discretised
+//!   at the control rate, started at rest), r.m.s. over every step; overall with k = 1.4 (Eq. 3).
+//!   `comfort_class_index_unweighted` / `_weighted`: the Annex C class of the paper's and of the
+//!   weighted overall value, 0 (not uncomfortable) .. 5 (extremely uncomfortable), see
+//!   [`crate::iso2631::ComfortClass`]; the labels are `comfort_class` beside `metrics` in the CLI's
+//!   and Python's output ([`crate::iso2631::comfort_classes`]).
+//! - jerk (`rms_jerk_*_m_s3`, `max_jerk_*_m_s3`): the backward difference (a_k - a_{k-1}) / T of
+//!   the true accelerations above at the control instants (from the second step). Both are smooth
+//!   functions of the state: a_lat = v^2 tan(phi) / l with phi the 2nd-order servo's output (C1),
+//!   and a_long = (v_c - v) / tau jumps only where the held speed command does, by its step / tau:
+//!   the control laws' command moves by O(T) a step, so the difference is the derivative to O(T),
+//!   not noise. Noise that enters the speed command (`noise.entry = "speed"`) or a sgn law's
+//!   chattering does make a_long jump each hold; then the jerk reports those jumps, as a passenger
+//!   would feel them.
 //! - disturbance recovery (AGV): the pre-disturbance level L is the r.m.s. of the normalised error
 //!   e = max(|e_v| / band_v, |e_phi| / band_phi) over the second before the onset; recovery is the
 //!   time from the end of the disturbance to the first 0.5 s window whose r.m.s. is within 1.05 L.
@@ -52,6 +67,22 @@ pub const EXTRA_KEYS: [&str; 13] = [
     "rms_direction_error_rad",
     "disturbance_recovery_s",
     "duration_s",
+];
+
+/// The comfort keys of issue 12 (ISO 2631-1 Wd weighting, Annex C class, jerk; null where the run
+/// has no accelerations), and `max_angular_error_at_car_rad` (path following: the rear axle's
+/// heading against the path tangent at the rear axle's own closest point).
+pub const COMFORT_KEYS: [&str; 10] = [
+    "rms_lateral_accel_weighted_m_s2",
+    "rms_longitudinal_accel_weighted_m_s2",
+    "overall_rms_accel_weighted_m_s2",
+    "comfort_class_index_unweighted",
+    "comfort_class_index_weighted",
+    "rms_jerk_longitudinal_m_s3",
+    "rms_jerk_lateral_m_s3",
+    "max_jerk_longitudinal_m_s3",
+    "max_jerk_lateral_m_s3",
+    "max_angular_error_at_car_rad",
 ];
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -126,6 +157,41 @@ pub struct StepSample {
     pub direction_error: Option<f64>,
     /// Path following: the rear axle's signed distance to the path, m.
     pub ye_rear_axle: Option<f64>,
+    /// Path following: the rear axle's heading minus the path tangent at its own closest point, rad.
+    pub theta_e_rear_axle: Option<f64>,
+}
+
+/// One axis' weighting and jerk state.
+#[derive(Clone, Copy, Debug)]
+struct Axis {
+    wd: Option<crate::iso2631::WdFilter>,
+    weighted: Stat,
+    jerk: Stat,
+    prev: Option<f64>,
+    inv_dt: f64,
+}
+
+impl Axis {
+    fn new(dt: f64) -> Self {
+        Axis {
+            // Periods the weighting cannot be built for (>= 0.25 s) leave the weighted rows null.
+            wd: crate::iso2631::WdFilter::new(dt).ok(),
+            weighted: Stat::default(),
+            jerk: Stat::default(),
+            prev: None,
+            inv_dt: 1.0 / dt,
+        }
+    }
+    #[inline]
+    fn add(&mut self, a: f64) {
+        if let Some(w) = &mut self.wd {
+            self.weighted.add(w.step(a));
+        }
+        if let Some(p) = self.prev {
+            self.jerk.add((a - p) * self.inv_dt);
+        }
+        self.prev = Some(a);
+    }
 }
 
 /// Accumulates the metrics step by step.
@@ -140,6 +206,9 @@ pub struct MetricsAccumulator {
     vel: Stat,
     dir: Stat,
     rear: Stat,
+    ang_car: Stat,
+    w_lat: Axis,
+    w_long: Axis,
     steer: Variation,
     speed: Variation,
     torque_r: Variation,
@@ -173,6 +242,9 @@ impl MetricsAccumulator {
             vel: Stat::default(),
             dir: Stat::default(),
             rear: Stat::default(),
+            ang_car: Stat::default(),
+            w_lat: Axis::new(dt),
+            w_long: Axis::new(dt),
             steer: Variation::default(),
             speed: Variation::default(),
             torque_r: Variation::default(),
@@ -214,11 +286,16 @@ impl MetricsAccumulator {
         if let Some(y) = s.ye_rear_axle {
             self.rear.add(y);
         }
+        if let Some(a) = s.theta_e_rear_axle {
+            self.ang_car.add(a);
+        }
         if let Some(a) = s.accel_lat {
             self.a_lat.add(a);
+            self.w_lat.add(a);
         }
         if let Some(a) = s.accel_long {
             self.a_long.add(a);
+            self.w_long.add(a);
         }
         if let Some(u) = s.steering_cmd {
             self.steer.add(u);
@@ -249,7 +326,8 @@ impl MetricsAccumulator {
         }
     }
 
-    /// The metric map: every key of [`TABLE4_KEYS`] and [`EXTRA_KEYS`], `None` where not applicable.
+    /// The metric map: every key of [`TABLE4_KEYS`], [`EXTRA_KEYS`] and [`COMFORT_KEYS`], `None`
+    /// where not applicable.
     pub fn finish(&self) -> BTreeMap<String, Option<f64>> {
         let mut m = BTreeMap::new();
         let overall = match (self.a_long.rms(), self.a_lat.rms()) {
@@ -310,7 +388,39 @@ impl MetricsAccumulator {
         for (k, v) in values {
             m.insert(k.to_string(), v.filter(|x| x.is_finite()));
         }
+        self.comfort(&mut m, overall);
         m
+    }
+
+    /// The [`COMFORT_KEYS`] rows.
+    fn comfort(&self, m: &mut BTreeMap<String, Option<f64>>, overall: Option<f64>) {
+        use crate::iso2631::ComfortClass;
+        let overall_w = match (self.w_long.weighted.rms(), self.w_lat.weighted.rms()) {
+            (Some(x), Some(y)) => Some(1.4 * (x * x + y * y).sqrt()),
+            _ => None,
+        };
+        let class = |aw: Option<f64>| {
+            aw.and_then(ComfortClass::of)
+                .map(|c| c.index() as f64)
+        };
+        let values: [(&str, Option<f64>); 10] = [
+            ("rms_lateral_accel_weighted_m_s2", self.w_lat.weighted.rms()),
+            (
+                "rms_longitudinal_accel_weighted_m_s2",
+                self.w_long.weighted.rms(),
+            ),
+            ("overall_rms_accel_weighted_m_s2", overall_w),
+            ("comfort_class_index_unweighted", class(overall)),
+            ("comfort_class_index_weighted", class(overall_w)),
+            ("rms_jerk_longitudinal_m_s3", self.w_long.jerk.rms()),
+            ("rms_jerk_lateral_m_s3", self.w_lat.jerk.rms()),
+            ("max_jerk_longitudinal_m_s3", self.w_long.jerk.max()),
+            ("max_jerk_lateral_m_s3", self.w_lat.jerk.max()),
+            ("max_angular_error_at_car_rad", self.ang_car.max()),
+        ];
+        for (k, v) in values {
+            m.insert(k.to_string(), v.filter(|x| x.is_finite()));
+        }
     }
 
     /// Time from the end of the first disturbance until a 0.5 s window's r.m.s. normalised error is
@@ -386,6 +496,54 @@ mod tests {
         assert_eq!(m["peak_torque_command_nm"], None);
         for k in TABLE4_KEYS.iter().chain(EXTRA_KEYS.iter()) {
             assert!(m.contains_key(*k), "{k}");
+        }
+    }
+
+    #[test]
+    fn weighted_accelerations_jerk_and_classes() {
+        // a_long = 0.5 sin(2 pi t) (1 Hz), a_lat = 0.2 + 0.05 t (a ramp), 60 s at 1 ms.
+        let dt = 1e-3;
+        let n = 60_000;
+        let mut acc = MetricsAccumulator::new(MetricsSpec::default(), n, dt, None, false);
+        let w = 2.0 * std::f64::consts::PI;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            acc.add(&StepSample {
+                t,
+                ye: Some(0.0),
+                theta_e: Some(0.0),
+                theta_e_rear_axle: Some(if k == 100 { -0.2 } else { 0.01 }),
+                accel_long: Some(0.5 * (w * t).sin()),
+                accel_lat: Some(0.2 + 0.05 * t),
+                ..Default::default()
+            });
+        }
+        let m = acc.finish();
+        let get = |k: &str| m[k].unwrap();
+        // Weighted 1 Hz sine: |Wd(1 Hz)| 0.5 / sqrt 2, within 1 % (the Wd tests' bound; the
+        // first seconds' transient is < 0.5 % of 60 s of signal).
+        let want = crate::iso2631::wd_magnitude(1.0) * 0.5 / 2f64.sqrt();
+        let got = get("rms_longitudinal_accel_weighted_m_s2");
+        assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+        // The ramp is nearly DC for Wd (high-pass at 0.4 Hz): its weighted r.m.s. is the
+        // high-pass's response to the start step and slope, small against the 1.7 m/s^2 r.m.s.
+        let lat_w = get("rms_lateral_accel_weighted_m_s2");
+        assert!(lat_w < 0.05 * get("rms_lateral_accel_m_s2"), "{lat_w}");
+        let overall = 1.4 * (got * got + lat_w * lat_w).sqrt();
+        assert!((get("overall_rms_accel_weighted_m_s2") - overall).abs() < 1e-12);
+        // Jerk: the ramp's slope 0.05 m/s^3 exactly (up to rounding of t); the sine's derivative
+        // 0.5 * 2 pi, r.m.s. pi / sqrt 2, by a backward difference (error (w dt)^2 / 24 ~ 2e-6).
+        assert!((get("max_jerk_lateral_m_s3") - 0.05).abs() < 1e-9);
+        assert!((get("rms_jerk_lateral_m_s3") - 0.05).abs() < 1e-9);
+        assert!((get("max_jerk_longitudinal_m_s3") - 0.5 * w).abs() < 1e-4);
+        let rms_j = get("rms_jerk_longitudinal_m_s3");
+        assert!((rms_j - 0.5 * w / 2f64.sqrt()).abs() < 1e-4, "{rms_j}");
+        // Classes: unweighted aw = 1.4 sqrt(0.354^2 + 1.83^2) > 2.5 -> 5; weighted 0.35 -> 1.
+        assert_eq!(m["comfort_class_index_unweighted"], Some(5.0));
+        assert_eq!(m["comfort_class_index_weighted"], Some(1.0));
+        assert_eq!(m["max_angular_error_at_car_rad"], Some(0.2));
+        for k in COMFORT_KEYS {
+            assert!(m.contains_key(k), "{k}");
         }
     }
 

@@ -385,15 +385,16 @@ impl<'p> Simulation<'p> {
                 // Metric errors on the true pose: Eq. 13 against the virtual car (tracking), or
                 // Eq. 29 / 31 at the control point against its closest path point (path following,
                 // as Table 4 reports them), plus the rear axle's distance to the path.
-                let mut ye_rear = None;
+                let (mut ye_rear, mut the_rear) = (None, None);
                 let (xe, ye, the) = match tracker {
                     Some(tr) => {
                         let cp = control_point(&pose, *look_ahead);
                         let p = tr.update(cp.x, cp.y);
                         let off = tr.last().offset;
                         if let Some(rt) = rear {
-                            rt.update(pose.x, pose.y);
+                            let pr = rt.update(pose.x, pose.y);
                             ye_rear = Some(rt.last().offset);
+                            the_rear = Some(wrap_angle(pose.theta - pr.pose.theta));
                         }
                         (None, off, wrap_angle(pose.theta - p.pose.theta))
                     }
@@ -412,6 +413,7 @@ impl<'p> Simulation<'p> {
                     steering_cmd: Some(out.steering),
                     speed_cmd: Some(out.speed),
                     ye_rear_axle: ye_rear,
+                    theta_e_rear_axle: the_rear,
                     ..Default::default()
                 });
                 if log_now {

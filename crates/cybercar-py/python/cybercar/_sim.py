@@ -22,7 +22,9 @@ class SimulationResult:
     ``channels["/state"]["x"]`` and ``signals["state.x"]`` are the same array; ``time`` (s) is
     the common sample instants; ``seed`` the noise seed the run used (the scenario's own unless
     overridden). ``metrics`` is the dict ``cybercar run NAME --json`` prints
-    (keys as in Table 4; ``None`` where a metric does not apply).
+    (keys as in Table 4; ``None`` where a metric does not apply); ``comfort_class`` its sibling
+    ``{"unweighted": label, "weighted": label}``, the ISO 2631-1 Annex C classes of the paper's
+    and of the Wd-weighted overall r.m.s. acceleration (empty without accelerations).
     """
 
     scenario: str
@@ -33,6 +35,7 @@ class SimulationResult:
     waypoints: np.ndarray
     metrics: Dict[str, Optional[float]]
     seed: int
+    comfort_class: Dict[str, str] = field(default_factory=dict)
     signals: Dict[str, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -68,6 +71,7 @@ def _result(raw: Dict[str, Any]) -> SimulationResult:
         waypoints=raw["waypoints"],
         metrics=raw["metrics"],
         seed=raw["seed"],
+        comfort_class=raw.get("comfort_class", {}),
     )
 
 
@@ -123,6 +127,7 @@ def run_job(job: _Job) -> SimulationResult:
             waypoints=result.waypoints,
             metrics=result.metrics,
             seed=result.seed,
+            comfort_class=result.comfort_class,
         )
     return result
 
