@@ -12,6 +12,7 @@ says otherwise. Noise cases (C, E) use seeds 1..SEEDS (mean over seeds of the pe
 
 Usage: scripts/table4_study.py [--bin PATH] [--out DIR] [--seeds N] [--stage NAME ...]
 Stages: period (period x switching, all cases), noise (entry x hold x period, C and E),
+fcar, fcar_ff (F's angle at the car: needs a binary with max_angular_error_at_car_rad),
 wheelbase (wheelbase x period, all cases), substeps (integration at coarse periods),
 tail (duration without the 5 s rest), ff (path_rotation=true reference), findings.
 Results: DIR/<stage>.json (raw sweep JSON per case) and a table on stdout.
@@ -51,7 +52,13 @@ STAGES = {
     "substeps": (CASES, {"substeps": ["1", "10"], "period_s": ["0.05", "0.1"]}),
     "tail": (CASES, {"duration_s": [TRAJ_S]}),
     "ff": (["D", "E", "F"], {"controller.path_rotation": ["true"], "period_s": PERIODS}),
+    # Needs a binary with `max_angular_error_at_car_rad` (issue 12): F's angle at the rear axle.
+    "fcar": (["F"], {"controller.switching": SWITCHING, "period_s": ["0.001", "0.01", "0.05"]}),
+    "fcar_ff": (["F"], {"controller.path_rotation": ["true", "false"]}),
 }
+# F's angle at the car (the rear axle against the tangent at its own closest point), when the
+# binary reports it: the column "Fc" and the second count use it instead of the control point's.
+AT_CAR = "max_angular_error_at_car_rad"
 
 
 def sweep(binary, case, sets, seeds, printed=True):
@@ -78,13 +85,13 @@ def table(stage_results, paper):
             row = combos.setdefault(key_of(c["set"]), {})
             row[case] = {
                 k: (m[k]["mean"] if m.get(k) else None)
-                for k in CELLS + ["overall_rms_accel_m_s2", "rms_lateral_accel_m_s2",
+                for k in CELLS + [AT_CAR, "overall_rms_accel_m_s2", "rms_lateral_accel_m_s2",
                                   "rms_longitudinal_accel_m_s2", "max_lateral_accel_m_s2"]
             }
             row[case]["failed"] = c["failed"]
     lines = []
     for key, row in sorted(combos.items()):
-        ratios, within = [], 0
+        ratios, within, within_car = [], 0, 0
         for case in CASES:
             for cell in CELLS:
                 v = row.get(case, {}).get(cell)
@@ -93,11 +100,16 @@ def table(stage_results, paper):
                     continue
                 r = v / paper[cell][case]
                 within += 0.5 <= r <= 2.0
+                car = row[case].get(AT_CAR) if cell == "max_angular_error_rad" else None
+                rc = car / paper[cell][case] if car is not None else r
+                within_car += 0.5 <= rc <= 2.0
                 ratios.append(f"{r:5.2f}")
+        fc = row.get("F", {}).get(AT_CAR)
+        ratios.append(f"{fc / paper['max_angular_error_rad']['F']:5.2f}" if fc else "  -  ")
         aws = [row[c]["overall_rms_accel_m_s2"] for c in CASES if c in row
                and row[c]["overall_rms_accel_m_s2"] is not None]
         label = " ".join(f"{k.split('.')[-1]}={v}" for k, v in key)
-        lines.append((within, label, ratios, max(aws) if aws else float("nan")))
+        lines.append((f"{within}/{within_car}", label, ratios, max(aws) if aws else float("nan")))
     return combos, lines
 
 
@@ -120,9 +132,12 @@ def main():
             results = {c: sweep(a.bin, c, sets, a.seeds) for c in cases}
             json.dump(results, open(path, "w"))
         _, lines = table(results, paper)
-        print(f"\n## stage {stage}: ratio ours/paper (y: max lateral, t: max angular)")
-        print(f"{'within2':>7} | {'config':<44} | {'  '.join(f'{h:>3}' for h in hdr.split())} | max aw")
-        for within, label, ratios, aw in sorted(lines, key=lambda x: -x[0]):
+        print(f"\n## stage {stage}: ratio ours/paper (y: max lateral, t: max angular; Fc: F's angle"
+              " at the car); within2: cells within a factor 2 (F's angle at the control point /"
+              " at the car); max aw: largest whole-run overall r.m.s. of the cases run")
+        hs = "  ".join(f"{h:>3}" for h in hdr.split() + ["Fc"])
+        print(f"{'within2':>7} | {'config':<44} | {hs} | max aw")
+        for within, label, ratios, aw in sorted(lines, key=lambda x: -int(x[0].split("/")[1])):
             print(f"{within:>7} | {label:<44} | {' '.join(ratios)} | {aw:.4f}")
         sys.stdout.flush()
 

@@ -432,7 +432,10 @@ mod tests {
             let periods = (20.0f64).max(100.0 * f);
             let got = weighted_rms(f, t_s, 30.0, periods);
             let want = wd_magnitude(f) * FRAC_1_SQRT_2;
-            assert!((got / want - 1.0).abs() < 0.01, "{f} Hz at {t_s} s: {got} vs {want}");
+            assert!(
+                (got / want - 1.0).abs() < 0.01,
+                "{f} Hz at {t_s} s: {got} vs {want}"
+            );
         }
     }
 

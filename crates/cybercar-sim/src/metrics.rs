@@ -399,10 +399,7 @@ impl MetricsAccumulator {
             (Some(x), Some(y)) => Some(1.4 * (x * x + y * y).sqrt()),
             _ => None,
         };
-        let class = |aw: Option<f64>| {
-            aw.and_then(ComfortClass::of)
-                .map(|c| c.index() as f64)
-        };
+        let class = |aw: Option<f64>| aw.and_then(ComfortClass::of).map(|c| c.index() as f64);
         let values: [(&str, Option<f64>); 10] = [
             ("rms_lateral_accel_weighted_m_s2", self.w_lat.weighted.rms()),
             (
