@@ -73,7 +73,9 @@ def sweep(binary, case, sets, seeds, printed=True):
 
 
 def key_of(s):
-    return tuple(sorted((k, v) for k, v in s.items() if k != "controller.path_rotation"))
+    # The printed law (path_rotation=false, added for D-F) is every stage's default: not a key.
+    return tuple(sorted((k, v) for k, v in s.items()
+                        if not (k == "controller.path_rotation" and v == "false")))
 
 
 def table(stage_results, paper):
@@ -137,7 +139,7 @@ def main():
               " at the car); max aw: largest whole-run overall r.m.s. of the cases run")
         hs = "  ".join(f"{h:>3}" for h in hdr.split() + ["Fc"])
         print(f"{'within2':>7} | {'config':<44} | {hs} | max aw")
-        for within, label, ratios, aw in sorted(lines, key=lambda x: -int(x[0].split("/")[1])):
+        for within, label, ratios, aw in sorted(lines, key=lambda x: -sum(map(int, x[0].split("/")))):
             print(f"{within:>7} | {label:<44} | {' '.join(ratios)} | {aw:.4f}")
         sys.stdout.flush()
 
