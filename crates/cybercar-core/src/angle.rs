@@ -1,4 +1,7 @@
 //! Angle wrapping: the one place angles are brought into (-pi, pi].
+//!
+//! Built on [`Real`] alone (its `round` and `two_pi_parts`): the scalar module does not call back
+//! here, so the two form no cycle.
 
 use crate::scalar::Real;
 
@@ -15,10 +18,12 @@ pub fn wrap_angle<S: Real>(a: S) -> S {
         if !a.is_finite() {
             return S::zero();
         }
-        // Round to the nearest multiple of 2 pi, then fix the boundary.
-        let turns = (a / two_pi).to_f64();
-        let k = libm::round(turns);
-        let mut w = a - S::from_f64(k) * two_pi;
+        // Round to the nearest multiple of 2 pi, subtract it in two parts (exact leading
+        // product for the scalars that split 2 pi; for f64 the low part is 0 and this is the
+        // plain a - k 2 pi), then fix the boundary.
+        let k = (a / two_pi).round();
+        let (hi, lo) = S::two_pi_parts();
+        let mut w = (a - k * hi) - k * lo;
         if w > pi {
             w -= two_pi;
         } else if w <= -pi {

@@ -17,6 +17,7 @@ pub mod angle;
 pub mod comfort;
 pub mod control;
 pub mod example;
+pub mod math;
 pub mod path;
 pub mod planner;
 pub mod profile;

@@ -1,13 +1,22 @@
 //! The scalar every law and the planner are written over.
 //!
 //! [`Real`] is a small trait of the project's own: the arithmetic operators, conversion from and to
-//! `f64`, and the handful of functions the papers' equations use. It is implemented for `f64`, `f32`
-//! (trigonometry through `libm`, so it works on `no_std` targets) and [`Fix`], a saturating
-//! fixed-point wrapper around `fixed::types::I32F32` whose trigonometry is CORDIC (`cordic`).
+//! `f64`, and the handful of functions the papers' equations use. It is implemented for `f64`
+//! (through `libm`), `f32` (the single-precision kernels of [`crate::math::single`]: no `f64`
+//! anywhere, so a Cortex-M4F's FPU runs it natively) and [`Fix`], a saturating fixed-point wrapper
+//! around `fixed::types::I32F32` whose functions are the integer kernels of [`crate::math::cordic`]
+//! (CORDIC with compile-time tables; no floating point on the step path).
+//!
+//! Each impl's maximum error per function is stated in the kernel modules' docs and asserted in
+//! this module's tests against `f64` over the ranges the control laws use.
+//!
+//! This module depends on no other module of the crate but [`crate::math`]; angle wrapping
+//! ([`crate::angle`]) is built on it, not the reverse.
 //!
 //! Design habit (after quartiq/idsp): gains are designed and validated in `f64`, then converted once
 //! with [`Real::from_f64`] into the scalar that runs in the loop.
 
+use crate::math;
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -67,6 +76,17 @@ pub trait Real:
         } else {
             0
         }
+    }
+    /// The nearest integer, halves away from zero (C's `round`); NaN and the infinities pass
+    /// through, fixed point saturates at its range's ends.
+    fn round(self) -> Self;
+    /// 2 pi as `hi + lo` for the Cody-Waite step `(a - k hi) - k lo` of [`crate::wrap_angle`]:
+    /// `k hi` is exact for the turn counts k the laws see, `lo` carries the rest of 2 pi. The
+    /// default (`pi + pi`, 0) is the plain product, for scalars whose own 2 pi is exact enough.
+    #[inline]
+    fn two_pi_parts() -> (Self, Self) {
+        let pi = Self::pi();
+        (pi + pi, Self::zero())
     }
     /// Sine of an angle in rad.
     fn sin(self) -> Self;
@@ -140,88 +160,147 @@ pub trait Real:
     }
 }
 
-macro_rules! float_real {
-    ($t:ty, $sin:path, $cos:path, $sincos:path, $tan:path, $atan:path, $atan2:path, $sqrt:path, $pow:path) => {
-        impl Real for $t {
-            #[inline]
-            fn from_f64(v: f64) -> Self {
-                v as $t
-            }
-            #[inline]
-            fn to_f64(self) -> f64 {
-                self as f64
-            }
-            #[inline]
-            fn sin(self) -> Self {
-                $sin(self)
-            }
-            #[inline]
-            fn cos(self) -> Self {
-                $cos(self)
-            }
-            #[inline]
-            fn sin_cos(self) -> (Self, Self) {
-                // One range reduction for both (the control laws rotate by every angle they read).
-                $sincos(self)
-            }
-            #[inline]
-            fn tan(self) -> Self {
-                $tan(self)
-            }
-            #[inline]
-            fn atan(self) -> Self {
-                $atan(self)
-            }
-            #[inline]
-            fn atan2(self, x: Self) -> Self {
-                $atan2(self, x)
-            }
-            #[inline]
-            fn sqrt(self) -> Self {
-                if self > 0.0 {
-                    $sqrt(self)
-                } else {
-                    0.0
-                }
-            }
-            #[inline]
-            fn powf(self, e: Self) -> Self {
-                $pow(self, e)
-            }
-            #[inline]
-            fn abs(self) -> Self {
-                <$t>::abs(self)
-            }
-            #[inline]
-            fn is_finite(self) -> bool {
-                <$t>::is_finite(self)
-            }
+impl Real for f64 {
+    #[inline]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn round(self) -> Self {
+        libm::round(self)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        libm::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        libm::cos(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        // One range reduction for both (the control laws rotate by every angle they read).
+        libm::sincos(self)
+    }
+    #[inline]
+    fn tan(self) -> Self {
+        libm::tan(self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        libm::atan(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        if self > 0.0 {
+            libm::sqrt(self)
+        } else {
+            0.0
         }
-    };
+    }
+    #[inline]
+    fn powf(self, e: Self) -> Self {
+        libm::pow(self, e)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
 }
 
-float_real!(
-    f64,
-    libm::sin,
-    libm::cos,
-    libm::sincos,
-    libm::tan,
-    libm::atan,
-    libm::atan2,
-    libm::sqrt,
-    libm::pow
-);
-float_real!(
-    f32,
-    libm::sinf,
-    libm::cosf,
-    libm::sincosf,
-    libm::tanf,
-    libm::atanf,
-    libm::atan2f,
-    libm::sqrtf,
-    libm::powf
-);
+/// Single precision throughout: every function is an `f32` kernel of [`crate::math::single`]
+/// (errors in its docs), conversions from and to indices are native casts.
+impl Real for f32 {
+    #[inline]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline]
+    fn from_index(n: usize) -> Self {
+        // Native int -> float conversion (vcvt.f32.u32 on the M4F); exact below 2^24.
+        n as f32
+    }
+    #[inline]
+    fn floor_index(self, max: usize) -> usize {
+        // Written so NaN fails the test; the float -> int cast truncates (= floor for a positive
+        // number) and saturates at usize::MAX, so +inf and huge values clamp to max.
+        if self > 0.0 {
+            (self as usize).min(max)
+        } else {
+            0
+        }
+    }
+    #[inline]
+    fn round(self) -> Self {
+        math::single::round(self)
+    }
+    #[inline]
+    fn two_pi_parts() -> (Self, Self) {
+        // 6.28125 has 8 significant bits: k hi is exact for |k| < 2^16 turns; hi + lo = 2 pi
+        // to 1.0e-11.
+        (6.281_25, 0.001_935_307_2)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        math::single::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        math::single::cos(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        math::single::sin_cos(self)
+    }
+    #[inline]
+    fn tan(self) -> Self {
+        math::single::tan(self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        math::single::atan(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        math::single::atan2(self, x)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        if self > 0.0 {
+            math::single::sqrt(self)
+        } else {
+            0.0
+        }
+    }
+    #[inline]
+    fn powf(self, e: Self) -> Self {
+        math::single::powf(self, e)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
 
 /// The fixed-point scalar: Q31.32 (`fixed::types::I32F32`, range +-2^31, resolution 2.3e-10) with
 /// saturating arithmetic, so an overflow clips instead of wrapping or panicking.
@@ -309,26 +388,102 @@ impl DivAssign for Fix {
 }
 
 impl Fix {
-    /// CORDIC arc tangent for |v| <= 1, where the iteration is accurate and cannot overflow.
-    #[inline]
-    fn atan_unit(v: Fix) -> Fix {
-        Fix(cordic::atan(v.0))
+    /// A Q31.32 number from its raw bits (value = bits / 2^32), usable in constants.
+    #[inline(always)]
+    pub const fn from_bits(bits: i64) -> Fix {
+        Fix(fixed::types::I32F32::from_bits(bits))
     }
+    /// The raw Q31.32 bits.
+    #[inline(always)]
+    pub const fn to_bits(self) -> i64 {
+        self.0.to_bits()
+    }
+    /// 0.
+    pub const ZERO: Fix = Fix::from_bits(0);
+    /// 1.
+    pub const ONE: Fix = Fix::from_bits(math::cordic::ONE);
+    /// pi (rounded to nearest: 2.3e-10 resolution).
+    pub const PI: Fix = Fix::from_bits(math::cordic::PI);
+    /// pi/2.
+    pub const FRAC_PI_2: Fix = Fix::from_bits(math::cordic::FRAC_PI_2);
 }
 
+/// Integer arithmetic throughout: every function is a kernel of [`crate::math::cordic`] on the raw
+/// bits (errors in its docs); 0, 1 and pi are constants and [`Real::from_f64`] folds for a
+/// constant argument, so no step runs `f64`. `powf` (the power-rate reaching law only) goes
+/// through the `f32` kernels: relative error 2e-6, no `f64`.
 impl Real for Fix {
-    #[inline]
+    /// Rounds to nearest (ties to even) and saturates; NaN maps to 0 (fixed point has no NaN,
+    /// and 0 is the neutral command).
+    ///
+    /// Always inlined and written in plain comparisons, a multiplication by 2^32 and casts, so a
+    /// constant argument folds to its bits at compile time (no soft-`f64` call on a step); a
+    /// run-time argument (configuration, once) costs the `f64` operations.
+    #[inline(always)]
     fn from_f64(v: f64) -> Self {
-        // NaN maps to 0: fixed point has no NaN, and 0 is the neutral command.
-        Fix(fixed::types::I32F32::saturating_from_num(if v.is_nan() {
-            0.0
+        // 2^32 and 2^63 are exact in f64.
+        const SCALE: f64 = 4_294_967_296.0;
+        const LIMIT: f64 = 9_223_372_036_854_775_808.0;
+        if v.is_nan() {
+            return Fix::ZERO;
+        }
+        let s = v * SCALE;
+        if s >= LIMIT {
+            return Fix::from_bits(i64::MAX);
+        }
+        if s <= -LIMIT {
+            return Fix::from_bits(i64::MIN);
+        }
+        // Truncate, then round the exact remainder to nearest, ties to even (as `fixed` does).
+        let t = s as i64;
+        let f = s - t as f64;
+        let odd = t & 1 != 0;
+        let bits = if f > 0.5 || (f == 0.5 && odd) {
+            t + 1
+        } else if f < -0.5 || (f == -0.5 && odd) {
+            t - 1
         } else {
-            v
-        }))
+            t
+        };
+        Fix::from_bits(bits)
     }
     #[inline]
     fn to_f64(self) -> f64 {
         self.0.to_num::<f64>()
+    }
+    #[inline(always)]
+    fn zero() -> Self {
+        Fix::ZERO
+    }
+    #[inline(always)]
+    fn one() -> Self {
+        Fix::ONE
+    }
+    #[inline(always)]
+    fn pi() -> Self {
+        Fix::PI
+    }
+    #[inline]
+    fn from_index(n: usize) -> Self {
+        // n 2^32, saturating at the range (2^31).
+        if n >= 1 << 31 {
+            Fix::from_bits(i64::MAX)
+        } else {
+            Fix::from_bits((n as i64) << 32)
+        }
+    }
+    #[inline]
+    fn floor_index(self, max: usize) -> usize {
+        let b = self.to_bits();
+        if b <= 0 {
+            0
+        } else {
+            ((b >> 32) as usize).min(max)
+        }
+    }
+    #[inline]
+    fn round(self) -> Self {
+        Fix::from_bits(math::cordic::round(self.to_bits()))
     }
     #[inline]
     fn sin(self) -> Self {
@@ -340,67 +495,37 @@ impl Real for Fix {
     }
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
-        // Reduce to (-pi, pi] first so CORDIC's own reduction loop runs at most once.
-        let (s, c) = cordic::sin_cos(crate::angle::wrap_angle(self).0);
-        (Fix(s), Fix(c))
+        let (s, c) = math::cordic::sin_cos(self.to_bits());
+        (Fix::from_bits(s), Fix::from_bits(c))
     }
+    /// sin / cos from one CORDIC run and one division (saturating: +-max at cos = 0).
     #[inline]
     fn tan(self) -> Self {
-        Fix::from_f64(libm::tan(self.to_f64()))
+        let (s, c) = self.sin_cos();
+        s / c
     }
     #[inline]
     fn atan(self) -> Self {
-        let one = Fix::one();
-        if self.abs() <= one {
-            Fix::atan_unit(self)
-        } else {
-            // atan(v) = sgn(v) pi/2 - atan(1/v), keeping the CORDIC argument within [-1, 1].
-            let half_pi = Fix::from_f64(core::f64::consts::FRAC_PI_2);
-            self.sgn() * half_pi - Fix::atan_unit(one / self)
-        }
+        Fix::from_bits(math::cordic::atan2(self.to_bits(), math::cordic::ONE))
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
-        let y = self;
-        let zero = Fix::zero();
-        let half_pi = Fix::from_f64(core::f64::consts::FRAC_PI_2);
-        if x == zero && y == zero {
-            return zero;
-        }
-        if y.abs() <= x.abs() {
-            let a = Fix::atan_unit(y / x);
-            if x > zero {
-                a
-            } else if y >= zero {
-                a + Fix::pi()
-            } else {
-                a - Fix::pi()
-            }
-        } else {
-            let a = Fix::atan_unit(x / y);
-            if y > zero {
-                half_pi - a
-            } else {
-                -half_pi - a
-            }
-        }
+        Fix::from_bits(math::cordic::atan2(self.to_bits(), x.to_bits()))
     }
     #[inline]
     fn sqrt(self) -> Self {
-        if self <= Fix::zero() {
-            return Fix::zero();
-        }
-        // cordic::sqrt squares candidates up to twice the argument's magnitude: keep it below
-        // 2^28 so that never overflows Q31.32; beyond that f64 is exact enough.
-        if self.0 < fixed::types::I32F32::from_bits(1 << 60) {
-            Fix(cordic::sqrt(self.0))
-        } else {
-            Fix::from_f64(libm::sqrt(self.to_f64()))
-        }
+        Fix::from_bits(math::cordic::sqrt(self.to_bits()))
     }
     #[inline]
     fn powf(self, e: Self) -> Self {
-        Fix::from_f64(libm::pow(self.to_f64(), e.to_f64()))
+        // 2^-32 and 2^32 are exact in f32; the i64 <-> f32 casts are integer routines, not f64.
+        const TO_F32: f32 = 2.328_306_4e-10;
+        const FROM_F32: f32 = 4_294_967_296.0;
+        let x = self.to_bits() as f32 * TO_F32;
+        let p = e.to_bits() as f32 * TO_F32;
+        let r = math::single::powf(x, p) * FROM_F32;
+        // The cast saturates (and maps NaN to 0), as Fix does.
+        Fix::from_bits(r as i64)
     }
     #[inline]
     fn is_finite(self) -> bool {
