@@ -1,0 +1,236 @@
+"""Issue 9's on-target checks, measured by the project: every step ELF (thumbv7em-none-eabihf, fat
+LTO, --gc-sections) on unicorn's Cortex-M4 over a few hundred Solea inputs.
+
+(a) the target's outputs equal the host build's (same source, same inputs), (b) the instruction
+budgets (medians), (c) no soft-float f64 and no panic path linked into any step ELF. The numbers
+are in `scripts/mcu_report.py` (README "On a microcontroller").
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import mcu_report as mcu  # noqa: E402
+
+# (a): relative tolerance 1e-6 (the issue's), with an absolute floor of 1e-9 in each field's unit
+# (m, rad, m/s, N m, ...): near zero a relative bound is undefined, and 1e-9 is far below anything
+# the control can act on (a nanometre, a nanoradian) while still catching any real divergence (f32's
+# spacing at 1 is 1.2e-7; Fix's LSB is 2.3e-10, so the floor is 4 LSB). Host and target run the same
+# IEEE single-precision operations (no FMA contraction in Rust, the same libm code), so today they
+# agree bit for bit; the tolerance is for a future toolchain that fuses differently.
+RTOL = 1e-6
+ATOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def measured():
+    """Build once and run every step on the emulator (a few hundred inputs each)."""
+    results, host = mcu.measure(mcu.DEFAULT_INPUTS, do_build=True)
+    return results, host
+
+
+def _result(measured, name):
+    results, _ = measured
+    if name not in results:
+        pytest.fail(f"{name}: no such step ELF is built yet (mcu/src/bin/{name}.rs is missing)")
+    return results[name]
+
+
+def test_every_step_runs_on_a_few_hundred_inputs(measured):
+    results, _ = measured
+    for name, r in results.items():
+        assert len(r.instructions) == mcu.DEFAULT_INPUTS, name
+        assert min(r.instructions) > 0, name
+
+
+@pytest.mark.parametrize("name", mcu.REQUIRED_STEPS)
+def test_issue_step_is_measured(measured, name):
+    _result(measured, name)
+
+
+def test_the_inputs_cover_the_trajectory(measured):
+    # The samples span the duration: standstill at both ends (law_weight < 1 somewhere: the speed
+    # floor's blend) and cruising speed in between (law_weight = 1).
+    r = _result(measured, "tracking_f32")
+    weights = [o["law_weight"] for o in r.host]
+    assert min(weights) < 1.0
+    assert sum(w == 1.0 for w in weights) > len(weights) // 2
+    speeds = [o["speed"] for o in r.host]
+    assert max(speeds) > 1.0  # m/s: the Solea trajectory cruises near 1.2-1.5 m/s
+
+
+@pytest.mark.parametrize("name", sorted(set(mcu.REQUIRED_STEPS) | set(mcu.BUDGETS)))
+def test_target_outputs_equal_host(measured, name):
+    r = _result(measured, name)
+    assert r.flags_target == r.flags_host, f"{name}: guard/limit flags differ"
+    worst = None
+    for k, (h, t) in enumerate(zip(r.host, r.target)):
+        for f, hv in h.items():
+            tv = t[f]
+            assert math.isfinite(tv), f"{name}: input {k}: {f} = {tv} on the target"
+            err = abs(tv - hv)
+            if err > ATOL + RTOL * abs(hv):
+                worst = (k, f, hv, tv) if worst is None else worst
+    assert worst is None, f"{name}: input {worst[0]}: {worst[1]} host {worst[2]!r}, target {worst[3]!r}"
+
+
+@pytest.mark.parametrize("name", sorted(mcu.BUDGETS))
+def test_instruction_budget(measured, name):
+    r = _result(measured, name)
+    budget = mcu.BUDGETS[name]
+    assert r.median <= budget, (
+        f"{name}: median {r.median:.0f} instructions (max {max(r.instructions)}) over the budget "
+        f"of {budget}"
+    )
+
+
+def test_tracking_f32_text_size(measured):
+    r = _result(measured, "tracking_f32")
+    limit = mcu.TEXT_LIMITS["tracking_f32"]
+    assert r.text_bytes <= limit, f".text of tracking_f32 is {r.text_bytes} B, over {limit} B"
+
+
+def _all_steps():
+    # Every f32 and Fix step, whether or not it has a budget.
+    return sorted(set(mcu.REQUIRED_STEPS) | {s for s in _built_step_names()})
+
+
+def _built_step_names():
+    bins = ROOT / "mcu" / "src" / "bin"
+    return [p.stem for p in bins.glob("*.rs")]
+
+
+@pytest.mark.parametrize("name", _all_steps())
+def test_no_soft_float_f64(measured, name):
+    r = _result(measured, name)
+    assert r.soft_f64 == [], f"{name}: f64 routines linked: {r.soft_f64}"
+
+
+@pytest.mark.parametrize("name", _all_steps())
+def test_no_panic_path(measured, name):
+    r = _result(measured, name)
+    assert r.panics == [], f"{name}: panic paths linked: {r.panics}"
+
+
+def test_symbol_classes():
+    f64 = [
+        "__aeabi_dmul", "__aeabi_dadd", "__aeabi_d2f", "__aeabi_dcmplt", "__aeabi_f2d",
+        "__aeabi_i2d", "__aeabi_cdcmple", "__adddf3", "__eqdf2", "__extendsfdf2", "__truncdfsf2",
+        "__fixdfsi", "__floatundidf", "compiler_builtins::float::mul::__muldf3",
+    ]
+    not_f64 = [
+        "__aeabi_fadd", "__aeabi_fmul", "__addsf3", "__aeabi_memcpy", "__aeabi_uldivmod",
+        "__udivmoddi4", "tracking_f32_step", "libm::math::sinf::sinf",
+    ]
+    for name in f64:
+        assert any(mcu.SOFT_F64.match(p) for p in name.split("::")), name
+    for name in not_f64:
+        assert not any(mcu.SOFT_F64.match(p) for p in name.split("::")), name
+    panics = [
+        "rust_begin_unwind", "core::panicking::panic_fmt", "core::panicking::panic_bounds_check",
+        "core::result::unwrap_failed", "core::option::expect_failed",
+        "core::slice::index::slice_end_index_len_fail",
+        "core::panicking::panic_const::panic_const_div_by_zero",
+    ]
+    for name in panics:
+        assert mcu.PANIC.search(name), name
+    for name in ["tracking_f32_step", "__aeabi_fdiv", "cybercar_core::angle::wrap_angle"]:
+        assert not mcu.PANIC.search(name), name
+    # Legacy mangling: the path segments, without the hash.
+    assert mcu.readable("_ZN4core9panicking5panic17h0123456789abcdefE") == "core::panicking::panic"
+
+
+def test_emulator_counts_every_issued_instruction(measured):
+    """The block counter (fast) against unicorn's per-instruction hook on real inputs.
+
+    The per-instruction hook skips the instructions of an IT block whose condition fails (unicorn
+    branches over them, hook included); the block counter counts them, as the M4 issues them. So
+    every instruction the code hook sees is in the block count, and every extra one is inside an
+    IT block (within four instructions after an IT).
+    """
+    from unicorn import UC_HOOK_BLOCK, UC_HOOK_CODE
+
+    _, host = measured
+    for name in ["cmsmc_f32", "tracking_f32"]:
+        step = host.steps[name]
+        elf = mcu.read_elf(mcu.elf_path(name))
+        ctrl = host.controller(step)
+        inputs = mcu.make_inputs(step, mcu.solea(8))
+        emu = mcu.Emulator(elf, step, ctrl)
+        code, blocks = [], []
+        emu.uc.hook_add(UC_HOOK_CODE, lambda uc, a, s, u: code.append(a))
+        emu.uc.hook_add(UC_HOOK_BLOCK, lambda uc, a, s, u: blocks.append((a, s)))
+        for inp in inputs:
+            code.clear()
+            blocks.clear()
+            _, n = emu.call(inp)
+            decoded = []  # (address, halfword) of every instruction in the executed blocks
+            for a, s in blocks:
+                b = bytes(emu.uc.mem_read(a, s))
+                i = 0
+                while i + 1 < len(b):
+                    hw = b[i] | (b[i + 1] << 8)
+                    decoded.append((a + i, hw))
+                    i += 4 if (hw >> 11) in (0b11101, 0b11110, 0b11111) else 2
+            assert n == len(decoded), name
+            extra = collections.Counter(a for a, _ in decoded) - collections.Counter(code)
+            assert not (collections.Counter(code) - collections.Counter(a for a, _ in decoded))
+            for addr in extra:
+                k = next(j for j, (a, _) in enumerate(decoded) if a == addr)
+                window = [hw for _, hw in decoded[max(0, k - 4) : k]]
+                # IT: 0xBFxy with a non-zero mask y.
+                assert any((hw & 0xFF00) == 0xBF00 and (hw & 0xF) for hw in window), (
+                    f"{name}: {addr:#x} counted by blocks only, not in an IT block"
+                )
+
+
+def test_report_json_and_table():
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "mcu_report.py"), "--json", "--no-build", "--inputs", "12"],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    data = json.loads(out.stdout)
+    assert set(data) == {"steps"}
+    for name, s in data["steps"].items():
+        assert set(s) == {"text_bytes", "instructions_median", "instructions_max", "soft_f64", "panics"}
+        assert s["text_bytes"] > 0 and s["instructions_max"] >= s["instructions_median"] > 0, name
+        assert isinstance(s["soft_f64"], list) and isinstance(s["panics"], list)
+    built = set(_built_step_names())
+    assert built <= set(data["steps"])
+    txt = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "mcu_report.py"), "--no-build", "--inputs", "4"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    assert "us @168MHz" in txt and "1 cycle per instruction" in txt
+    for name in built:
+        assert name in txt
+
+
+def test_inputs_are_deterministic(measured):
+    _, host = measured
+    step = host.steps["tracking_f32"]
+    a = [bytes(s) for s in mcu.make_inputs(step, mcu.solea(5))]
+    b = [bytes(s) for s in mcu.make_inputs(step, mcu.solea(5))]
+    assert a == b
+    # Fix inputs are the same values as the f32 ones, in Q31.32.
+    fix = host.steps["tracking_fix"]
+    fa = mcu.make_inputs(step, mcu.solea(5))
+    fb = mcu.make_inputs(fix, mcu.solea(5))
+    for x, y in zip(fa, fb):
+        for f in step.inputs:
+            # f32 rounding (2^-24 relative) against Q31.32 (2^-33 absolute).
+            assert abs(getattr(x, f) - getattr(y, f) / 2**32) <= 1e-6 * abs(getattr(x, f)) + 1e-9, f

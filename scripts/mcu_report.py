@@ -1,0 +1,673 @@
+#!/usr/bin/env python3
+"""Instruction counts of cybercar's control steps on a Cortex-M4F, measured on an emulator (issue 9).
+
+Builds `mcu/` (one ELF per step for thumbv7em-none-eabihf: opt-level 3, fat LTO, codegen-units 1,
+panic = "abort", rust-lld --gc-sections; and the same source as a host cdylib), runs every step ELF
+on unicorn's Cortex-M4 model (Thumb-2 + single-precision VFP) over realistic inputs, and reports per
+step: .text size, median and largest instruction count, and the soft-float f64 and panic symbols
+linked into the ELF. The same inputs go through the host build (ctypes) for the reference outputs.
+
+    python3 scripts/mcu_report.py            # aligned table, with us at 168 MHz
+    python3 scripts/mcu_report.py --json     # {"steps": {"tracking_f32": {...}, ...}}
+
+Inputs: the Solea trajectory planned by the `cybercar` Python package (scripts/test-all.sh installs it
+in .venv), sampled along its duration; poses perturbed by a few cm and a few mrad, speeds around the
+reference; seeded, so every run sees the same inputs. `python-tests/test_mcu.py` asserts the issue's
+checks on the same measurements.
+
+Needs: unicorn, pyelftools (scripts/python-test-requirements.txt), cargo with the
+thumbv7em-none-eabihf target (`rustup target add thumbv7em-none-eabihf`). Honours CARGO_TARGET_DIR.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import json
+import math
+import os
+import random
+import re
+import statistics
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
+
+ROOT = Path(__file__).resolve().parent.parent
+MCU_DIR = ROOT / "mcu"
+TARGET = "thumbv7em-none-eabihf"
+HOST_LIB = "libcybercar_mcu_host.so"
+
+# The clock the README's microsecond column assumes (STM32F4 class).
+CLOCK_MHZ = 168.0
+# How many inputs each step runs (the issue asks for a few hundred).
+DEFAULT_INPUTS = 300
+SEED = 20260916
+
+# Memory map (mcu/mcu.ld): flash and SRAM of a 512 KiB / 128 KiB Cortex-M4F part.
+FLASH_BASE, FLASH_SIZE = 0x0800_0000, 512 * 1024
+RAM_BASE, RAM_SIZE = 0x2000_0000, 128 * 1024
+# Scratch RAM the harness owns (above the ELF's .data/.bss, below the stack).
+CTRL_ADDR = RAM_BASE + 0x1_0000
+IN_ADDR = RAM_BASE + 0x1_1000
+OUT_ADDR = RAM_BASE + 0x1_2000
+SCRATCH_END = RAM_BASE + 0x1_3000
+STACK_TOP = RAM_BASE + RAM_SIZE
+# Where the step "returns" to: the last halfword of flash, never code (the ELFs are far smaller).
+RETURN_ADDR = FLASH_BASE + FLASH_SIZE - 2
+# An instruction budget per call beyond which the run is a hang, not a measurement.
+MAX_INSTRUCTIONS = 2_000_000
+
+# The issue's budgets (instructions, median) and the .text limit of tracking_f32.
+BUDGETS = {
+    "tracking_f32": 1500,
+    "path_following_eq34_f32": 2000,
+    "path_following_eq35_f32": 2000,
+    "polar_f32": 2000,
+    "cmsmc_f32": 250,
+    "switching_f32": 2000,
+    "trajectory_sample_f32": 500,
+    "tracking_fix": 6000,
+}
+TEXT_LIMITS = {"tracking_f32": 6 * 1024}
+# The keys the JSON must carry (the issue's list); a step not built yet is reported as missing.
+REQUIRED_STEPS = [
+    "tracking_f32",
+    "tracking_fix",
+    "path_following_eq34_f32",
+    "path_following_eq35_f32",
+    "polar_f32",
+    "cmsmc_f32",
+    "switching_f32",
+    "trajectory_sample_f32",
+]
+
+
+# ---------------------------------------------------------------------------------------------
+# Build
+
+
+def _env() -> Dict[str, str]:
+    env = dict(os.environ)
+    env.setdefault("CARGO_TERM_COLOR", "never")
+    # Cargo runs in mcu/: a relative CARGO_TARGET_DIR means relative to where we were started.
+    if env.get("CARGO_TARGET_DIR"):
+        env["CARGO_TARGET_DIR"] = str(Path(env["CARGO_TARGET_DIR"]).resolve())
+    return env
+
+
+def _cargo(args: Sequence[str]) -> None:
+    # Cargo's progress goes to stderr; its stdout too, so that --json prints only the report.
+    subprocess.run(["cargo", *args], cwd=MCU_DIR, env=_env(), check=True, stdout=sys.stderr)
+
+
+def target_dir() -> Path:
+    """The mcu workspace's target directory (CARGO_TARGET_DIR if set), as cargo reports it."""
+    out = subprocess.run(
+        ["cargo", "metadata", "--no-deps", "--format-version", "1", "--offline"],
+        cwd=MCU_DIR,
+        env=_env(),
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    return Path(json.loads(out.stdout)["target_directory"])
+
+
+def build() -> None:
+    """The host cdylib and every step ELF, release profile (mcu/Cargo.toml sets LTO etc.)."""
+    _cargo(["build", "--release", "--locked", "-p", "cybercar-mcu-host"])
+    _cargo(["build", "--release", "--locked", "--target", TARGET, "-p", "cybercar-mcu", "--bins"])
+
+
+def host_lib_path() -> Path:
+    return target_dir() / "release" / HOST_LIB
+
+
+def elf_path(name: str) -> Path:
+    return target_dir() / TARGET / "release" / name
+
+
+# ---------------------------------------------------------------------------------------------
+# The step table and the ctypes structures, from the host library
+
+
+@dataclass
+class StepInfo:
+    name: str
+    scalar: str  # "f32" or "fix"
+    input_kind: str
+    inputs: List[str]
+    outputs: List[str]
+    ctrl_size: int
+    ctrl_align: int
+
+    @property
+    def wire(self) -> type:
+        return ctypes.c_float if self.scalar == "f32" else ctypes.c_int64
+
+    def in_struct(self) -> type:
+        return type(f"{self.name}_In", (ctypes.Structure,), {"_fields_": [(f, self.wire) for f in self.inputs]})
+
+    def out_struct(self) -> type:
+        fields = [(f, self.wire) for f in self.outputs] + [("flags", ctypes.c_uint32)]
+        return type(f"{self.name}_Out", (ctypes.Structure,), {"_fields_": fields})
+
+    def to_wire(self, value: float) -> float | int:
+        if self.scalar == "f32":
+            return value
+        # Q31.32: round to the nearest representable value, as Fix::from_f64 does.
+        return int(round(value * 2.0**32))
+
+    def from_wire(self, value: float | int) -> float:
+        return float(value) if self.scalar == "f32" else value / 2.0**32
+
+
+class Host:
+    """The host cdylib: the step table, the controllers' construction and the reference steps."""
+
+    def __init__(self, path: Path):
+        self.lib = ctypes.CDLL(str(path))
+        self.lib.cybercar_mcu_steps.restype = ctypes.c_char_p
+        self.steps: Dict[str, StepInfo] = {}
+        for line in self.lib.cybercar_mcu_steps().decode().splitlines():
+            name, scalar, kind, ins, outs, size, align = line.split("|")
+            self.steps[name] = StepInfo(
+                name,
+                scalar,
+                kind,
+                [f for f in ins.split(",") if f],
+                [f for f in outs.split(",") if f],
+                int(size),
+                int(align),
+            )
+
+    def controller(self, step: StepInfo) -> bytes:
+        """The controller's bytes, built by `<name>_init` (its f64 configuration, validated)."""
+        buf = (ctypes.c_uint8 * (step.ctrl_size + step.ctrl_align))()
+        base = ctypes.addressof(buf)
+        addr = (base + step.ctrl_align - 1) // step.ctrl_align * step.ctrl_align
+        init = getattr(self.lib, f"{step.name}_init")
+        init.restype = ctypes.c_uint32
+        if init(ctypes.c_void_p(addr)) != 0:
+            raise RuntimeError(f"{step.name}: the configuration was rejected")
+        return ctypes.string_at(addr, step.ctrl_size)
+
+    def run(self, step: StepInfo, ctrl: bytes, inputs: Sequence[ctypes.Structure]) -> List[bytes]:
+        """The host step on each input (a fresh copy of the controller each time)."""
+        f = getattr(self.lib, f"{step.name}_step")
+        f.restype = None
+        out_t = step.out_struct()
+        results = []
+        for inp in inputs:
+            c = ctypes.create_string_buffer(ctrl, len(ctrl))
+            # create_string_buffer is 16-aligned on glibc malloc; the controller needs <= 8.
+            assert ctypes.addressof(c) % step.ctrl_align == 0
+            out = out_t()
+            f(c, ctypes.byref(inp), ctypes.byref(out))
+            results.append(bytes(out))
+        return results
+
+
+# ---------------------------------------------------------------------------------------------
+# ELF: sections, symbols, what is linked
+
+
+# compiler-builtins' double-precision family: __aeabi_d* (dadd, dmul, d2f, dcmp*, ...), the
+# conversions to double (__aeabi_i2d, __aeabi_f2d, __aeabi_l2d, ...), the cdcmp* compare helpers,
+# and the generic names __adddf3, __eqdf2, __extendsfdf2, __truncdfsf2, __fixdfsi, __floatsidf, ...
+SOFT_F64 = re.compile(r"^(__aeabi_(d\w+|\w+2d|cd\w*cmp\w*)|__\w*df\w*)$")
+# Panic machinery and the failure paths of bounds checks, unwrap, expect, division, slicing.
+PANIC = re.compile(
+    r"(^rust_begin_unwind$|^rust_panic|panicking|panic|unwrap_failed|expect_failed"
+    r"|slice_index_fail|slice_\w*_len_fail|slice_\w*_index_\w*fail|_order_fail|bounds_check"
+    r"|^core::result::unwrap_failed|^core::option::\w*failed)"
+)
+
+
+def demangle_parts(symbol: str) -> List[str]:
+    """The path segments of a legacy-mangled Rust symbol (`_ZN...E`), else the symbol itself."""
+    if not symbol.startswith("_ZN"):
+        return [symbol]
+    parts, i, s = [], 3, symbol
+    while i < len(s) and s[i].isdigit():
+        j = i
+        while s[j].isdigit():
+            j += 1
+        n = int(s[i:j])
+        parts.append(s[j : j + n])
+        i = j + n
+    return parts or [symbol]
+
+
+def readable(symbol: str) -> str:
+    parts = demangle_parts(symbol)
+    if len(parts) > 1 and re.fullmatch(r"h[0-9a-f]{16}", parts[-1]):
+        parts = parts[:-1]
+    return "::".join(parts)
+
+
+@dataclass
+class ElfInfo:
+    path: Path
+    entry: int
+    text_bytes: int
+    segments: List[Tuple[int, bytes, int]]  # (vaddr, file bytes, memsz)
+    symbols: Dict[str, int]  # readable name -> address
+    ram_end: int
+
+    @property
+    def soft_f64(self) -> List[str]:
+        return sorted(
+            {n for n in self.symbols if any(SOFT_F64.match(p) for p in n.split("::"))}
+        )
+
+    @property
+    def panics(self) -> List[str]:
+        return sorted({n for n in self.symbols if PANIC.search(n)})
+
+
+def read_elf(path: Path) -> ElfInfo:
+    from elftools.elf.elffile import ELFFile
+    from elftools.elf.sections import SymbolTableSection
+
+    with open(path, "rb") as fh:
+        elf = ELFFile(fh)
+        if elf["e_machine"] != "EM_ARM":
+            raise ValueError(f"{path}: not an ARM ELF")
+        text = elf.get_section_by_name(".text")
+        segments, ram_end = [], RAM_BASE
+        for seg in elf.iter_segments():
+            if seg["p_type"] != "PT_LOAD" or seg["p_memsz"] == 0:
+                continue
+            segments.append((seg["p_vaddr"], seg.data(), seg["p_memsz"]))
+            if RAM_BASE <= seg["p_vaddr"] < RAM_BASE + RAM_SIZE:
+                ram_end = max(ram_end, seg["p_vaddr"] + seg["p_memsz"])
+        for sec in elf.iter_sections():
+            # .bss is NOLOAD: it may have no segment of its own; zeroed memory is mapped anyway.
+            if sec["sh_flags"] & 0x2 and RAM_BASE <= sec["sh_addr"] < RAM_BASE + RAM_SIZE:
+                ram_end = max(ram_end, sec["sh_addr"] + sec["sh_size"])
+        symbols: Dict[str, int] = {}
+        for sec in elf.iter_sections():
+            if isinstance(sec, SymbolTableSection):
+                for sym in sec.iter_symbols():
+                    if sym.name and sym["st_info"]["type"] in ("STT_FUNC", "STT_OBJECT", "STT_NOTYPE"):
+                        if not sym.name.startswith("$"):
+                            symbols[readable(sym.name)] = sym["st_value"]
+        return ElfInfo(
+            path=path,
+            entry=elf["e_entry"],
+            text_bytes=text["sh_size"] if text is not None else 0,
+            segments=segments,
+            symbols=symbols,
+            ram_end=ram_end,
+        )
+
+
+# ---------------------------------------------------------------------------------------------
+# The emulator
+
+
+def _thumb_instructions(code: bytes) -> int:
+    """How many Thumb-2 instructions `code` holds: a halfword whose top five bits are 0b11101,
+    0b11110 or 0b11111 starts a 32-bit instruction, any other is a 16-bit one."""
+    n, i = 0, 0
+    while i + 1 < len(code):
+        hw = code[i] | (code[i + 1] << 8)
+        i += 4 if (hw >> 11) in (0b11101, 0b11110, 0b11111) else 2
+        n += 1
+    return n
+
+
+class Emulator:
+    """One step ELF on unicorn's Cortex-M4 (Thumb-2, VFPv4-SP), ready to call its step."""
+
+    def __init__(self, elf: ElfInfo, step: StepInfo, ctrl: bytes, per_instruction: bool = False):
+        from unicorn import UC_ARCH_ARM, UC_HOOK_BLOCK, UC_HOOK_CODE, UC_MODE_MCLASS, UC_MODE_THUMB, Uc
+        from unicorn import arm_const as arm
+
+        if elf.ram_end > CTRL_ADDR:
+            raise ValueError(f"{elf.path}: .data/.bss end at {elf.ram_end:#x}, over the scratch area")
+        if len(ctrl) > IN_ADDR - CTRL_ADDR:
+            raise ValueError(f"{step.name}: controller of {len(ctrl)} bytes too large")
+        self.elf, self.step, self.ctrl = elf, step, ctrl
+        self.arm = arm
+        uc = Uc(UC_ARCH_ARM, UC_MODE_THUMB | UC_MODE_MCLASS)
+        uc.ctl_set_cpu_model(arm.UC_CPU_ARM_CORTEX_M4)
+        uc.mem_map(FLASH_BASE, FLASH_SIZE)
+        uc.mem_map(RAM_BASE, RAM_SIZE)
+        for vaddr, data, _memsz in elf.segments:
+            # .data is loaded at its RAM address (VMA) directly; zero-fill past the file bytes is
+            # already there (fresh mappings are zeroed).
+            uc.mem_write(vaddr, data)
+        self._image = [(v, d) for v, d, _ in elf.segments]
+        # The FPU: full access for CP10 and CP11 (CPACR bits 20-23), as a firmware's reset does.
+        uc.reg_write(arm.UC_ARM_REG_C1_C0_2, uc.reg_read(arm.UC_ARM_REG_C1_C0_2) | (0xF << 20))
+        uc.reg_write(arm.UC_ARM_REG_FPEXC, 0x4000_0000)
+        self.uc = uc
+        self.count = 0
+        self._block_cache: Dict[Tuple[int, int], int] = {}
+        if per_instruction:
+            uc.hook_add(UC_HOOK_CODE, self._on_instruction)
+        else:
+            uc.hook_add(UC_HOOK_BLOCK, self._on_block)
+
+    def _on_instruction(self, uc, address, size, user_data) -> None:
+        self.count += 1
+        if self.count > MAX_INSTRUCTIONS:
+            uc.emu_stop()
+
+    def _on_block(self, uc, address, size, user_data) -> None:
+        key = (address, size)
+        n = self._block_cache.get(key)
+        if n is None:
+            n = _thumb_instructions(bytes(uc.mem_read(address, size)))
+            self._block_cache[key] = n
+        self.count += n
+        if self.count > MAX_INSTRUCTIONS:
+            uc.emu_stop()
+
+    def call(self, inp: ctypes.Structure) -> Tuple[bytes, int]:
+        """The step on one input: (output bytes, instructions executed)."""
+        arm, uc = self.arm, self.uc
+        out_size = ctypes.sizeof(self.step.out_struct())
+        uc.mem_write(CTRL_ADDR, self.ctrl)
+        uc.mem_write(IN_ADDR, bytes(inp))
+        uc.mem_write(OUT_ADDR, b"\0" * out_size)
+        # Restore the image's writable data, so every call starts from the same memory.
+        for vaddr, data in self._image:
+            if vaddr >= RAM_BASE:
+                uc.mem_write(vaddr, data)
+        uc.reg_write(arm.UC_ARM_REG_R0, CTRL_ADDR)
+        uc.reg_write(arm.UC_ARM_REG_R1, IN_ADDR)
+        uc.reg_write(arm.UC_ARM_REG_R2, OUT_ADDR)
+        uc.reg_write(arm.UC_ARM_REG_SP, STACK_TOP)
+        uc.reg_write(arm.UC_ARM_REG_LR, RETURN_ADDR | 1)
+        self.count = 0
+        entry = self.elf.symbols.get(f"{self.step.name}_step", self.elf.entry & ~1)
+        uc.emu_start(entry | 1, RETURN_ADDR)
+        if uc.reg_read(arm.UC_ARM_REG_PC) != RETURN_ADDR:
+            raise RuntimeError(
+                f"{self.step.name}: stopped at {uc.reg_read(arm.UC_ARM_REG_PC):#x} after "
+                f"{self.count} instructions (not returned)"
+            )
+        return bytes(uc.mem_read(OUT_ADDR, out_size)), self.count
+
+
+# ---------------------------------------------------------------------------------------------
+# Inputs
+
+
+@dataclass
+class Scenario:
+    """Reference samples along the Solea trajectory, with the trajectory itself."""
+
+    samples: List[dict]
+    closest: Callable[[float, float], dict]
+
+
+def solea(n: int, seed: int = SEED) -> Scenario:
+    import cybercar
+
+    traj = cybercar.plan(cybercar.example_waypoints("solea"))
+    duration = traj.duration
+    rng = random.Random(seed)
+    samples = []
+    for k in range(n):
+        # Evenly along the duration (the ends included: standstill exercises the speed floor),
+        # jittered within each slot so no two runs of a step see a periodic pattern.
+        t = duration * (k + rng.random()) / n
+        r = traj.at(t)
+        samples.append(
+            {
+                "t": r.t, "s": r.s, "x": r.x, "y": r.y, "theta": r.theta, "v": r.v, "w": r.w,
+                "curvature": r.curvature, "accel_long": r.accel_long, "accel_lat": r.accel_lat,
+                "w_dot": r.w_dot, "steering": r.steering,
+            }
+        )
+
+    def closest(x: float, y: float) -> dict:
+        p = traj.closest_point(x, y)
+        return {"x": p.x, "y": p.y, "theta": p.theta, "curvature": p.curvature, "s": p.s}
+
+    return Scenario(samples, closest)
+
+
+def wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def car_state(r: dict, rng: random.Random) -> dict:
+    """A measured car near the reference: a few cm, a few mrad, speed and steering around it."""
+    return {
+        "x": r["x"] + rng.gauss(0.0, 0.03),
+        "y": r["y"] + rng.gauss(0.0, 0.03),
+        "theta": wrap(r["theta"] + rng.gauss(0.0, 0.005)),
+        "speed": max(0.0, r["v"] + rng.gauss(0.0, 0.03)),
+        "steering": r["steering"] + rng.gauss(0.0, 0.01),
+    }
+
+
+DT = 0.001  # s, the 1 kHz loop of the firmware example
+WHEELBASE = 2.0  # m, the configs' (mcu/src/configs.rs)
+LOOK_AHEAD = 1.5  # m, PAPER_LOOK_AHEAD (Eq. 35)
+
+
+def gen_car(sc: Scenario, rng: random.Random) -> List[dict]:
+    out = []
+    for r in sc.samples:
+        m = car_state(r, rng)
+        v = {f"ref_{k}": val for k, val in r.items()}
+        v.update(m)
+        v["dt"] = DT
+        v["state_speed"] = max(0.0, r["v"] + rng.gauss(0.0, 0.02))
+        v["state_turn_rate"] = r["w"] + rng.gauss(0.0, 0.01)
+        out.append(v)
+    return out
+
+
+def gen_path(sc: Scenario, rng: random.Random, look_ahead: float) -> List[dict]:
+    out = []
+    for r in sc.samples:
+        m = car_state(r, rng)
+        # The path point closest to the control point (Fig. 7), as the planner's tracker finds it.
+        px = m["x"] + look_ahead * math.cos(m["theta"])
+        py = m["y"] + look_ahead * math.sin(m["theta"])
+        p = sc.closest(px, py)
+        v = {f"point_{k}": val for k, val in p.items()}
+        v.update(m)
+        v["accel"] = r["accel_long"]
+        v["dt"] = DT
+        v["state_steering"] = r["steering"] + rng.gauss(0.0, 0.01)
+        out.append(v)
+    return out
+
+
+def _agv(r: dict, rng: random.Random) -> Tuple[List[float], List[float]]:
+    # Soysal's AGV states (v, phi', phi) follow the car's reference: speed, turn rate, heading.
+    ref = [r["v"], r["w"], r["theta"]]
+    x = [ref[0] + rng.gauss(0.0, 0.02), ref[1] + rng.gauss(0.0, 0.01), ref[2] + rng.gauss(0.0, 0.005)]
+    return ref, x
+
+
+def gen_cmsmc(sc: Scenario, rng: random.Random) -> List[dict]:
+    out = []
+    for r in sc.samples:
+        ref, x = _agv(r, rng)
+        # eps(k-1) near eps(k) = G (x_r - x), G = [[1, 0, 0], [0, 1, 5]]; u(k-1) inside +-2 N m.
+        eps_v = ref[0] - x[0]
+        eps_phi = (ref[1] - x[1]) + 5.0 * (ref[2] - x[2])
+        out.append(
+            {
+                "ref_v": ref[0], "ref_phi_dot": ref[1], "ref_phi": ref[2],
+                "v": x[0], "phi_dot": x[1], "phi": x[2],
+                "u_prev_r": rng.uniform(-1.0, 1.0), "u_prev_l": rng.uniform(-1.0, 1.0),
+                "eps_prev_v": eps_v + rng.gauss(0.0, 0.002),
+                "eps_prev_phi": eps_phi + rng.gauss(0.0, 0.005),
+            }
+        )
+    return out
+
+
+def gen_switching(sc: Scenario, rng: random.Random) -> List[dict]:
+    out = []
+    for r in sc.samples:
+        ref, x = _agv(r, rng)
+        out.append(
+            {
+                "ref_v": ref[0], "ref_phi_dot": ref[1], "ref_phi": ref[2],
+                "v": x[0], "phi_dot": x[1], "phi": x[2],
+                "ref_rate_v": r["accel_long"], "ref_rate_phi": r["w_dot"] + 5.0 * r["w"],
+                # G f(x) of the nominal model: viscous friction on v and phi' (Soysal Eq. 1-11).
+                "drift_v": -2.5 * x[0], "drift_phi": -2.5 * x[1] + 5.0 * x[1],
+            }
+        )
+    return out
+
+
+GENERATORS: Dict[str, Callable[[Scenario, random.Random], List[dict]]] = {
+    "car": gen_car,
+    "path": lambda sc, rng: gen_path(sc, rng, 0.0),
+    "path_look_ahead": lambda sc, rng: gen_path(sc, rng, LOOK_AHEAD),
+    "cmsmc": gen_cmsmc,
+    "switching": gen_switching,
+}
+
+
+def make_inputs(step: StepInfo, sc: Scenario) -> List[ctypes.Structure]:
+    # One generator stream per input kind: steps of the same kind (f32 and Fix) see the same inputs.
+    rng = random.Random(f"{SEED}-{step.input_kind}")
+    values = GENERATORS[step.input_kind](sc, rng)
+    in_t = step.in_struct()
+    structs = []
+    for v in values:
+        missing = set(step.inputs) - set(v)
+        if missing:
+            raise KeyError(f"{step.name}: the generator gives no {sorted(missing)}")
+        structs.append(in_t(**{f: step.to_wire(v[f]) for f in step.inputs}))
+    return structs
+
+
+# ---------------------------------------------------------------------------------------------
+# Measurement
+
+
+@dataclass
+class StepResult:
+    name: str
+    text_bytes: int
+    instructions: List[int]
+    soft_f64: List[str]
+    panics: List[str]
+    # (field, host value, target value) per input, for the equality check.
+    host: List[Dict[str, float]] = field(default_factory=list)
+    target: List[Dict[str, float]] = field(default_factory=list)
+    flags_host: List[int] = field(default_factory=list)
+    flags_target: List[int] = field(default_factory=list)
+
+    @property
+    def median(self) -> float:
+        return statistics.median(self.instructions)
+
+    def summary(self) -> dict:
+        return {
+            "text_bytes": self.text_bytes,
+            "instructions_median": self.median,
+            "instructions_max": max(self.instructions),
+            "soft_f64": self.soft_f64,
+            "panics": self.panics,
+        }
+
+
+def decode(step: StepInfo, raw: bytes) -> Tuple[Dict[str, float], int]:
+    out = step.out_struct().from_buffer_copy(raw)
+    return {f: step.from_wire(getattr(out, f)) for f in step.outputs}, out.flags
+
+
+def measure_step(host: Host, step: StepInfo, sc: Scenario) -> StepResult:
+    elf = read_elf(elf_path(step.name))
+    ctrl = host.controller(step)
+    inputs = make_inputs(step, sc)
+    emu = Emulator(elf, step, ctrl)
+    host_out = host.run(step, ctrl, inputs)
+    res = StepResult(step.name, elf.text_bytes, [], elf.soft_f64, elf.panics)
+    for inp, h in zip(inputs, host_out):
+        t, n = emu.call(inp)
+        res.instructions.append(n)
+        hv, hf = decode(step, h)
+        tv, tf = decode(step, t)
+        res.host.append(hv)
+        res.target.append(tv)
+        res.flags_host.append(hf)
+        res.flags_target.append(tf)
+    return res
+
+
+def measure(
+    n_inputs: int = DEFAULT_INPUTS, do_build: bool = True, only: Optional[Iterable[str]] = None
+) -> Tuple[Dict[str, StepResult], Host]:
+    if do_build:
+        build()
+    host = Host(host_lib_path())
+    sc = solea(n_inputs)
+    wanted = set(only) if only is not None else None
+    results = {}
+    for name, step in host.steps.items():
+        if wanted is None or name in wanted:
+            results[name] = measure_step(host, step, sc)
+    return results, host
+
+
+def report(results: Dict[str, StepResult]) -> dict:
+    return {"steps": {name: r.summary() for name, r in results.items()}}
+
+
+def table(results: Dict[str, StepResult]) -> str:
+    head = ["step", ".text B", "median", "max", "us @168MHz", "budget", "soft f64", "panic syms"]
+    rows = []
+    for name in list(REQUIRED_STEPS) + [n for n in results if n not in REQUIRED_STEPS]:
+        r = results.get(name)
+        if r is None:
+            rows.append([name, "-", "-", "-", "-", str(BUDGETS.get(name, "")), "not built", ""])
+            continue
+        budget = BUDGETS.get(name)
+        rows.append(
+            [
+                name,
+                str(r.text_bytes),
+                f"{r.median:.0f}",
+                str(max(r.instructions)),
+                f"{r.median / CLOCK_MHZ:.1f}",
+                "" if budget is None else f"{budget} {'ok' if r.median <= budget else 'OVER'}",
+                str(len(r.soft_f64)),
+                str(len(r.panics)),
+            ]
+        )
+    widths = [max(len(x[i]) for x in [head] + rows) for i in range(len(head))]
+    fmt = lambda cells: "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths)))
+    lines = [fmt(head), fmt(["-" * w for w in widths])] + [fmt(r) for r in rows]
+    lines.append(
+        f"us = median instructions / {CLOCK_MHZ:.0f} MHz, assuming ~1 cycle per instruction "
+        "(flash wait states, FPU divides and multi-cycle loads make real cycles higher)."
+    )
+    return "\n".join(lines)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--json", action="store_true", help="print the report as JSON")
+    ap.add_argument("--inputs", type=int, default=DEFAULT_INPUTS, help="inputs per step")
+    ap.add_argument("--no-build", action="store_true", help="use the existing build")
+    args = ap.parse_args(argv)
+    results, _ = measure(args.inputs, do_build=not args.no_build)
+    if args.json:
+        print(json.dumps(report(results), indent=2))
+    else:
+        print(table(results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
