@@ -6,14 +6,16 @@
 //! errors below are measured against `f64` over dense sweeps of the whole input range the control
 //! laws use, on the exact value of the `f32` argument, and asserted in this module's tests.
 //!
-//! | function | range | max error |
+//! | function | range | budget (measured) |
 //! |---|---|---|
-//! | [`sin_cos`], [`sin`], [`cos`] | \|x\| <= [`TRIG_EXACT_LIMIT`] (12,868 rad) | 1.2e-7 absolute (2 ulp of 1) |
-//! | [`tan`] | \|x\| <= `TRIG_EXACT_LIMIT`, \|cos x\| >= 1e-3 | 3 ulp relative (3.6e-7) |
-//! | [`atan`], [`atan2`] | every finite argument, the infinities | 1.2e-7 absolute |
-//! | [`sqrt`] | every non-negative `f32` (subnormals too) | 1 ulp relative |
+//! | [`sin_cos`], [`sin`], [`cos`] | \|x\| <= [`TRIG_EXACT_LIMIT`] (12,868 rad) | 1.2e-7 absolute (9.3e-8) |
+//! | [`tan`] | \|x\| <= 1.5 (steering angles) | 3.6e-7 relative (2.1e-7) |
+//! | [`tan`] | \|x\| <= 12,000, \|sin x\|, \|cos x\| >= 1e-3 | 1.2e-7 (1/\|sin\| + 1/\|cos\|) relative + 1 ulp |
+//! | [`atan`] | every `f32` and +-inf | 1.2e-7 absolute and 2.4e-7 relative (1.1e-7 absolute) |
+//! | [`atan2`] | every pair, subnormal to `f32::MAX` | 1.2e-7 + half an ulp of the result (2.4e-7) |
+//! | [`sqrt`] | every positive `f32`, subnormals too | 1 ulp (0.84 ulp) |
 //! | [`round`], [`floor`] | every `f32` | exact |
-//! | [`powf`] | x in [1e-6, 1e6], e in [0, 2]: \|e log2 x\| <= 40 | 2e-6 relative |
+//! | [`powf`] | x in [1e-6, 1e6], e in [0, 2] (\|e log2 x\| <= 40) | 3e-6 relative (2.6e-6) |
 //!
 //! Beyond `TRIG_EXACT_LIMIT` the sine and cosine are those of an angle within 2 ulp(x) of x (there
 //! the argument itself is only known to ulp(x) >= 1e-3 rad): always finite, in [-1, 1], with
@@ -34,16 +36,22 @@ const PIO2_HI: f32 = 1.570_796_4;
 const PIO2_LO: f32 = -4.371_139e-8;
 const PIO4_HI: f32 = 0.785_398_2;
 const PIO4_LO: f32 = -2.185_569_4e-8;
+const PI_HI: f32 = core::f32::consts::PI;
+const PI_LO: f32 = -8.742_278e-8;
 const TAN_PI_8: f32 = 0.414_213_57;
 
-// sin r = r + r^3 (S0 + S1 z + S2 z^2), z = r^2, |r| <= pi/4: relative error 3.8e-9.
+// The kernels' interval: pi/4 plus the reduction's slack. k = round(x 2/pi) is computed from a
+// rounded product, so near an octant boundary k can be the other neighbour and r exceed pi/4 by
+// up to |x| 2^-24 (7.7e-4 rad at TRIG_EXACT_LIMIT): the fits cover [0, 0.7862].
+const R_MAX: f32 = 0.786_2;
+// sin r = r + r^3 (S0 + S1 z + S2 z^2), z = r^2, |r| <= R_MAX: relative error 3.8e-9.
 const S0: f32 = -0.166_666_55;
-const S1: f32 = 0.008_332_16;
-const S2: f32 = -0.000_195_152_82;
-// cos r = 1 - z/2 + z^2 (C0 + C1 z + C2 z^2), |r| <= pi/4: absolute error 2.0e-10.
+const S1: f32 = 0.008_332_156;
+const S2: f32 = -0.000_195_146_19;
+// cos r = 1 - z/2 + z^2 (C0 + C1 z + C2 z^2), |r| <= R_MAX: absolute error 2.0e-10.
 const C0: f32 = 0.041_666_653;
-const C1: f32 = -0.001_388_765_4;
-const C2: f32 = 2.446_383_8e-5;
+const C1: f32 = -0.001_388_764_9;
+const C2: f32 = 2.446_315_2e-5;
 // atan u = u + u^3 (A0 + A1 z + A2 z^2 + A3 z^3), |u| <= tan(pi/8): relative error 2.1e-8.
 const A0: f32 = -0.333_329_5;
 const A1: f32 = 0.199_777_1;
@@ -109,11 +117,11 @@ fn reduce_pio2(x: f32) -> (f32, i32) {
     // or loses at most half an ulp of the small remainder.
     let r = ((x - k * PIO2_P1) - k * PIO2_P2) - k * PIO2_P3;
     // Beyond TRIG_EXACT_LIMIT the products round and r can leave the kernels' interval by about
-    // ulp(x): the clamp keeps the answer in [-1, 1] (a no-op within the limit; NaN passes).
-    let r = if r > PIO4_HI {
-        PIO4_HI
-    } else if r < -PIO4_HI {
-        -PIO4_HI
+    // ulp(x): the clamp keeps the answer in [-1, 1] (a no-op within the limit).
+    let r = if r > R_MAX {
+        R_MAX
+    } else if r < -R_MAX {
+        -R_MAX
     } else {
         r
     };
@@ -179,11 +187,22 @@ pub fn tan(x: f32) -> f32 {
     }
 }
 
-/// atan(n / d) in [0, pi/2] for n, d >= 0, not both 0, neither NaN, one division.
+/// atan(n / d) in [0, pi/2] for n, d >= 0, not both 0, neither NaN, one division, as an exact
+/// constant `hi` (0, pi/4 or pi/2 in f32) and the rest `lo`: the value is hi + lo, and the caller
+/// rounds once when it adds them (or first folds hi into its own constant).
 #[inline]
-fn atan_ratio(n: f32, d: f32) -> f32 {
+fn atan_ratio(n: f32, d: f32) -> (f32, f32) {
     // The larger of the two goes to the denominator: t = small / large in [0, 1].
     let (small, large, swapped) = if n <= d { (n, d, false) } else { (d, n, true) };
+    // Keep both normal and their sum finite: scale by 2^-64 or 2^64 (exact) at the range's ends,
+    // so the octant test and the division see full precision.
+    let (small, large) = if large > 1.0e30 {
+        (small * 5.421_011e-20, large * 5.421_011e-20)
+    } else if large < 1.0e-30 {
+        (small * 1.844_674_4e19, large * 1.844_674_4e19)
+    } else {
+        (small, large)
+    };
     // Octant split: above tan(pi/8), atan t = pi/4 + atan((t - 1) / (t + 1)), written on the
     // operands so there is still a single division.
     let (u, base_hi, base_lo) = if small > TAN_PI_8 * large {
@@ -192,13 +211,12 @@ fn atan_ratio(n: f32, d: f32) -> f32 {
         (small / large, 0.0, 0.0)
     };
     let z = u * u;
-    let p = u * z * (A0 + z * (A1 + z * (A2 + z * A3)));
-    // Small terms first: the constant's rounding error and the polynomial's tail.
-    let a = base_hi + (u + (p + base_lo));
+    let t = u + u * z * (A0 + z * (A1 + z * (A2 + z * A3)));
     if swapped {
-        (PIO2_HI - a) + PIO2_LO
+        // pi/2 - (base + t); PIO2_HI - base_hi is exact (f32 pi/2 is twice f32 pi/4).
+        (PIO2_HI - base_hi, (PIO2_LO - base_lo) - t)
     } else {
-        a
+        (base_hi, base_lo + t)
     }
 }
 
@@ -212,7 +230,8 @@ pub fn atan(x: f32) -> f32 {
     let r = if a == f32::INFINITY {
         PIO2_HI
     } else {
-        atan_ratio(a, 1.0)
+        let (hi, lo) = atan_ratio(a, 1.0);
+        hi + lo
     };
     r.copysign(x)
 }
@@ -235,12 +254,12 @@ pub fn atan2(y: f32, x: f32) -> f32 {
         ay = if ay == f32::INFINITY { 1.0 } else { 0.0 };
         ax = if ax == f32::INFINITY { 1.0 } else { 0.0 };
     }
-    let a = atan_ratio(ay, ax);
-    // Quadrant: x < 0 mirrors about pi/2 (pi - a in two parts), then y's sign.
+    let (hi, lo) = atan_ratio(ay, ax);
+    // Quadrant: x < 0 mirrors about pi/2 (pi - a, constants first), then y's sign.
     let a = if x < 0.0 {
-        (2.0 * PIO2_HI - a) + 2.0 * PIO2_LO
+        (PI_HI - hi) + (PI_LO - lo)
     } else {
-        a
+        hi + lo
     };
     if y < 0.0 {
         -a
@@ -358,5 +377,282 @@ pub fn powf(x: f32, e: f32) -> f32 {
         -m
     } else {
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ulp of an f32 value's magnitude, in f64.
+    fn ulp(x: f32) -> f64 {
+        let a = x.abs();
+        if a < f32::MIN_POSITIVE {
+            return f64::from(f32::from_bits(1));
+        }
+        f64::from(f32::from_bits(a.to_bits() + 1)) - f64::from(a)
+    }
+
+    /// n points evenly over [lo, hi], as f32.
+    fn sweep(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = f32> {
+        (0..=n).map(move |i| (lo + (hi - lo) * i as f64 / n as f64) as f32)
+    }
+
+    /// +-10^(lo..hi), 40 points per decade.
+    fn log_sweep(lo: i32, hi: i32) -> impl Iterator<Item = f32> {
+        (lo * 40..=hi * 40).flat_map(|i| {
+            let v = 10f64.powf(f64::from(i) / 40.0) as f32;
+            [v, -v]
+        })
+    }
+
+    // The budgets: the kernels' fit errors (module table, 4e-9 and below) are far under an f32
+    // ulp, so what remains is rounding: the reduced argument (half an ulp of r), a few roundings
+    // in the polynomial and the quadrant's sign flips. 2 ulp of 1 (1.2e-7) covers them.
+    const TRIG_ABS: f64 = 1.2e-7;
+
+    #[test]
+    fn sin_cos_within_two_ulp_of_one_over_the_exact_range() {
+        let mut worst = 0.0f64;
+        let near = sweep(-7.0, 7.0, 400_000);
+        let far = sweep(
+            -f64::from(TRIG_EXACT_LIMIT),
+            f64::from(TRIG_EXACT_LIMIT),
+            400_000,
+        );
+        for x in near.chain(far) {
+            let (s, c) = sin_cos(x);
+            let (s64, c64) = (f64::from(x).sin(), f64::from(x).cos());
+            worst = worst
+                .max((f64::from(s) - s64).abs())
+                .max((f64::from(c) - c64).abs());
+            assert_eq!((sin(x), cos(x)), (s, c));
+        }
+        println!("sin_cos max abs error {worst:e}");
+        assert!(worst <= TRIG_ABS, "{worst:e}");
+        // Edge cases: exact zero, the f32 neighbours of pi/2 and pi.
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        for x in [
+            core::f32::consts::FRAC_PI_2,
+            -core::f32::consts::FRAC_PI_2,
+            core::f32::consts::PI,
+            -core::f32::consts::PI,
+            1e-30,
+            -1e-30,
+        ] {
+            let (s, c) = sin_cos(x);
+            assert!((f64::from(s) - f64::from(x).sin()).abs() <= TRIG_ABS, "{x}");
+            assert!((f64::from(c) - f64::from(x).cos()).abs() <= TRIG_ABS, "{x}");
+        }
+    }
+
+    #[test]
+    fn sin_cos_beyond_the_limit_is_bounded_and_nearly_right() {
+        // Up to 2^24 the rounded products shift the angle by about ulp(x): the answer is the sine
+        // of an angle within 2 ulp(x) (derivatives <= 1), plus the kernel budget.
+        for x in sweep(13_000.0, 1.6e7, 200_000) {
+            for x in [x, -x] {
+                let (s, c) = sin_cos(x);
+                let tol = 2.0 * ulp(x) + TRIG_ABS;
+                assert!((f64::from(s) - f64::from(x).sin()).abs() <= tol, "sin {x}");
+                assert!((f64::from(c) - f64::from(x).cos()).abs() <= tol, "cos {x}");
+            }
+        }
+        // Anything larger: finite, in [-1, 1], on the unit circle to 3 ulp of 1.
+        for x in log_sweep(7, 38).chain([f32::MAX, -f32::MAX]) {
+            let (s, c) = sin_cos(x);
+            assert!(s.abs() <= 1.0 && c.abs() <= 1.0, "{x}");
+            let r = f64::from(s) * f64::from(s) + f64::from(c) * f64::from(c);
+            assert!((r - 1.0).abs() <= 3.6e-7, "{x}: {r}");
+        }
+        for x in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            assert!(sin(x).is_nan() && cos(x).is_nan() && tan(x).is_nan());
+        }
+    }
+
+    #[test]
+    fn tan_within_budget() {
+        // tan = s / c: the relative errors of s and c (each <= 2 ulp of 1 over |s| or |c|) add,
+        // plus the division's half ulp. Steering angles (|x| <= 1.5): 6 ulp relative suffices.
+        let mut worst = 0.0f64;
+        for x in sweep(-1.5, 1.5, 300_000) {
+            let t64 = f64::from(x).tan();
+            let err = (f64::from(tan(x)) - t64).abs();
+            let (s64, c64) = (f64::from(x).sin().abs(), f64::from(x).cos().abs());
+            let tol = t64.abs() * (TRIG_ABS / s64.max(1e-30) + TRIG_ABS / c64) + ulp(tan(x));
+            worst = worst.max(err / t64.abs().max(1e-30));
+            assert!(err <= tol.max(1e-45), "tan {x}: {err:e} > {tol:e}");
+        }
+        println!("tan max rel error on [-1.5, 1.5]: {worst:e}");
+        assert!(worst <= 3.6e-7, "{worst:e}");
+        // The whole exact range, away from the poles.
+        for x in sweep(-12_000.0, 12_000.0, 300_000) {
+            let t64 = f64::from(x).tan();
+            let (s64, c64) = (f64::from(x).sin().abs(), f64::from(x).cos().abs());
+            if c64 < 1e-3 || s64 < 1e-3 {
+                continue;
+            }
+            let tol = t64.abs() * (TRIG_ABS / s64 + TRIG_ABS / c64) + ulp(tan(x));
+            assert!((f64::from(tan(x)) - t64).abs() <= tol, "tan {x}");
+        }
+        assert_eq!(tan(0.0), 0.0);
+    }
+
+    #[test]
+    fn atan_and_atan2_within_budget() {
+        // The polynomial's 2.1e-8 relative, the reduction's division (half an ulp of u) and the
+        // two-part constants: 2 ulp of 1 absolute, and 2 ulp relative for small arguments.
+        let mut worst = 0.0f64;
+        for x in sweep(-20.0, 20.0, 400_000).chain(log_sweep(-30, 30)) {
+            let a64 = f64::from(x).atan();
+            let err = (f64::from(atan(x)) - a64).abs();
+            worst = worst.max(err);
+            assert!(
+                err <= TRIG_ABS && err <= 2.4e-7 * a64.abs(),
+                "atan {x}: {err:e}"
+            );
+        }
+        println!("atan max abs error {worst:e}");
+        assert_eq!(atan(0.0), 0.0);
+        assert_eq!(atan(f32::INFINITY), PIO2_HI);
+        assert_eq!(atan(f32::NEG_INFINITY), -PIO2_HI);
+        assert!(atan(f32::NAN).is_nan());
+
+        // atan2 on circles of radius 1e-3 m to 1e4 m (the laws' dx, dy), every direction. Near
+        // +-pi the result's own ulp is 2.4e-7: budget 2 ulp of 1 plus half an ulp of the result.
+        let mut worst2 = 0.0f64;
+        for r in [1e-3, 0.5, 1.0, 37.0, 1e4] {
+            for th in sweep(-3.1415926, 3.1415926, 100_000) {
+                let (y, x) = (
+                    (r * f64::from(th).sin()) as f32,
+                    (r * f64::from(th).cos()) as f32,
+                );
+                let a = atan2(y, x);
+                let a64 = f64::from(y).atan2(f64::from(x));
+                let err = (f64::from(a) - a64).abs();
+                worst2 = worst2.max(err);
+                assert!(err <= TRIG_ABS + 0.5 * ulp(a), "atan2({y}, {x}): {err:e}");
+                assert!(a > -core::f32::consts::PI && a <= core::f32::consts::PI);
+            }
+        }
+        println!("atan2 max abs error {worst2:e}");
+        let pi = core::f32::consts::PI;
+        assert_eq!(atan2(0.0, 0.0), 0.0);
+        assert_eq!(atan2(-0.0, -0.0), 0.0);
+        assert_eq!(atan2(0.0, -1.0), pi);
+        assert_eq!(atan2(-0.0, -1.0), pi);
+        assert_eq!(atan2(0.0, 3.0), 0.0);
+        assert!((atan2(2.0, 0.0) - core::f32::consts::FRAC_PI_2).abs() <= 1.2e-7);
+        assert!((atan2(-2.0, 0.0) + core::f32::consts::FRAC_PI_2).abs() <= 1.2e-7);
+        let inf = f32::INFINITY;
+        assert!((atan2(inf, inf) - core::f32::consts::FRAC_PI_4).abs() <= 1.2e-7);
+        assert!((atan2(-inf, -inf) + 3.0 * core::f32::consts::FRAC_PI_4).abs() <= 2.4e-7);
+        assert!((atan2(inf, 5.0) - core::f32::consts::FRAC_PI_2).abs() <= 1.2e-7);
+        assert!(atan2(1.0, f32::NAN).is_nan() && atan2(f32::NAN, 1.0).is_nan());
+        // Huge and tiny operands (no overflow in the octant split).
+        for (y, x) in [
+            (3e38f32, 1e38f32),
+            (1e-45, 3e-45),
+            (1e-40, -1e38),
+            (-3e38, -3e38),
+        ] {
+            let err = (f64::from(atan2(y, x)) - f64::from(y).atan2(f64::from(x))).abs();
+            assert!(err <= 2.4e-7, "atan2({y}, {x}): {err:e}");
+        }
+    }
+
+    #[test]
+    fn sqrt_within_one_ulp_everywhere() {
+        // Every binade from the smallest subnormal to the largest finite number, 20,000 points
+        // each over [1, 4) scaled: the Heron correction leaves the rounding of its own terms,
+        // under 1 ulp of the result.
+        let mut worst = 0.0f64;
+        for e in (-150..128).step_by(2) {
+            let scale = 2f64.powi(e);
+            for m in sweep(1.0, 3.999_999, 20_000) {
+                let x = (f64::from(m) * scale) as f32;
+                if x == 0.0 || !x.is_finite() {
+                    continue;
+                }
+                let s = sqrt(x);
+                let s64 = f64::from(x).sqrt();
+                let err = (f64::from(s) - s64).abs() / ulp(s64 as f32);
+                worst = worst.max(err);
+                assert!(err <= 1.0, "sqrt({x}) = {s}, {err} ulp");
+            }
+        }
+        println!("sqrt max error {worst} ulp");
+        assert_eq!(sqrt(0.0), 0.0);
+        assert_eq!(sqrt(1.0), 1.0);
+        assert_eq!(sqrt(4.0), 2.0);
+        assert_eq!(sqrt(f32::INFINITY), f32::INFINITY);
+        assert!(sqrt(-1.0).is_nan() && sqrt(f32::NAN).is_nan());
+        let m = sqrt(f32::MAX);
+        assert!((f64::from(m) - f64::from(f32::MAX).sqrt()).abs() <= ulp(m));
+    }
+
+    #[test]
+    fn round_and_floor_are_exact() {
+        let cases = [
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            0.499_999_97,
+            -0.499_999_97,
+            1.5,
+            2.5,
+            -2.5,
+            3.7,
+            -3.7,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            16_777_217.0,
+            1e30,
+            -1e30,
+            1e-40,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        for x in cases.into_iter().chain(sweep(-1000.0, 1000.0, 100_000)) {
+            assert_eq!(round(x), f64::from(x).round() as f32, "round {x}");
+            assert_eq!(floor(x), f64::from(x).floor() as f32, "floor {x}");
+        }
+        assert!(round(f32::NAN).is_nan() && floor(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn powf_within_budget() {
+        // 2^(e log2 x): an absolute error d in y = e log2 x is a relative ln 2 d in the result.
+        // d: log2 x rounded to half an ulp of |log2 x| <= 20 (9.5e-7) times e <= 2, plus the
+        // product's half ulp of |y| <= 40 (1.9e-6), plus the fits (below 1e-8):
+        // ln 2 (1.9e-6 + 1.9e-6) = 2.6e-6, so 3e-6.
+        let mut worst = 0.0f64;
+        for x in log_sweep(-6, 6).filter(|x| *x > 0.0) {
+            for e in sweep(0.0, 2.0, 200) {
+                let p = powf(x, e);
+                let p64 = f64::from(x).powf(f64::from(e));
+                let rel = (f64::from(p) - p64).abs() / p64;
+                worst = worst.max(rel);
+                assert!(rel <= 3e-6, "powf({x}, {e}) = {p}: {rel:e}");
+            }
+        }
+        println!("powf max rel error {worst:e}");
+        assert_eq!(powf(0.0, 0.5), 0.0);
+        assert_eq!(powf(0.0, 0.0), 1.0);
+        assert_eq!(powf(0.0, -1.0), f32::INFINITY);
+        assert_eq!(powf(1.0, 123.4), 1.0);
+        assert!((powf(-2.0, 3.0) + 8.0).abs() <= 8.0 * 2e-6);
+        assert!((powf(-2.0, 2.0) - 4.0).abs() <= 4.0 * 2e-6);
+        assert!(powf(-2.0, 0.5).is_nan() && powf(f32::NAN, 2.0).is_nan());
+        assert_eq!(powf(f32::INFINITY, 0.5), f32::INFINITY);
+        assert_eq!(powf(f32::INFINITY, -0.5), 0.0);
+        assert_eq!(powf(1e30, 2.0), f32::INFINITY);
+        assert_eq!(powf(1e-30, 2.0), 0.0);
+        // Subnormal base.
+        let x = 1e-40f32;
+        let p64 = f64::from(x).sqrt();
+        assert!((f64::from(powf(x, 0.5)) - p64).abs() <= p64 * 3e-6);
     }
 }
