@@ -583,6 +583,134 @@ mod tests {
     }
 
     #[test]
+    fn fix_from_f64_rounds_like_fixed_and_folds_constants() {
+        // Bit-identical to `fixed`'s saturating conversion (nearest, ties to even), ties and the
+        // range's ends included: the const-foldable version changes no Fix result.
+        let lsb = 2f64.powi(-32);
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            core::f64::consts::PI,
+            0.1,
+            -0.1,
+            2.5 * lsb,
+            3.5 * lsb,
+            -2.5 * lsb,
+            -3.5 * lsb,
+            0.5 * lsb,
+            -0.5 * lsb,
+            2147483647.75,
+            2147483648.0,
+            -2147483648.0,
+            -2147483649.0,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+        ];
+        cases.extend((0..20_000).map(|i| (i as f64 - 10_000.0) * 0.123_456_789_1));
+        cases.extend((0..2_000).map(|i| (i as f64 + 0.5) * lsb));
+        for v in cases {
+            let want = fixed::types::I32F32::saturating_from_num(v);
+            assert_eq!(Fix::from_f64(v).0, want, "from_f64({v:e})");
+        }
+        assert_eq!(Fix::from_f64(f64::NAN), Fix::ZERO);
+        assert_eq!(Fix::zero(), Fix::from_f64(0.0));
+        assert_eq!(Fix::one(), Fix::from_f64(1.0));
+        assert_eq!(Fix::pi(), Fix::from_f64(core::f64::consts::PI));
+        assert_eq!(Fix::FRAC_PI_2, Fix::from_f64(core::f64::consts::FRAC_PI_2));
+    }
+
+    #[test]
+    fn index_conversions_stay_in_the_scalar_and_clamp() {
+        // f32: native casts; NaN and negatives give 0, +inf and huge values the maximum.
+        assert_eq!(<f32 as Real>::from_index(0), 0.0);
+        assert_eq!(<f32 as Real>::from_index(12_345), 12_345.0);
+        assert_eq!(<f32 as Real>::from_index(1 << 24), 16_777_216.0);
+        for (x, want) in [
+            (f32::NAN, 0),
+            (-1.0, 0),
+            (-0.0, 0),
+            (0.0, 0),
+            (0.999_999_94, 0),
+            (1.0, 1),
+            (3.7, 3),
+            (99.0, 99),
+            (100.5, 100),
+            (1e30, 100),
+            (f32::INFINITY, 100),
+            (f32::NEG_INFINITY, 0),
+        ] {
+            assert_eq!(x.floor_index(100), want, "floor_index({x})");
+        }
+        // Fix: shifts of the bits, saturating at 2^31.
+        assert_eq!(Fix::from_index(7), Fix::from_f64(7.0));
+        assert_eq!(Fix::from_index(usize::MAX), Fix::from_bits(i64::MAX));
+        for (x, want) in [
+            (-1.0, 0),
+            (0.0, 0),
+            (2.3e-10, 0),
+            (0.999_999_999, 0),
+            (1.0, 1),
+            (3.7, 3),
+            (1e9, 100),
+            (-1e9, 0),
+        ] {
+            assert_eq!(
+                Fix::from_f64(x).floor_index(100),
+                want,
+                "Fix floor_index({x})"
+            );
+        }
+        assert_eq!(
+            Fix::from_bits(i64::MAX).floor_index(usize::MAX),
+            (1 << 31) - 1
+        );
+        // f64 keeps the default through f64.
+        assert_eq!(3.99f64.floor_index(10), 3);
+        assert_eq!(f64::NAN.floor_index(10), 0);
+    }
+
+    #[test]
+    fn fixed_tan_and_powf_within_budget() {
+        // tan = s / c with s, c each within 2 LSB (math::cordic): the error is
+        // 2 LSB (1 / |c| + |s| / c^2) plus the division's LSB; steering angles |x| <= 1.5.
+        let lsb = 2f64.powi(-32);
+        let mut a = -1.5;
+        while a <= 1.5 {
+            let f = Fix::from_f64(a);
+            let x = f.to_f64();
+            let (s, c) = (x.sin().abs(), x.cos().abs());
+            let tol = 2.0 * lsb * (1.0 / c + s / (c * c)) + lsb;
+            let err = (f.tan().to_f64() - x.tan()).abs();
+            assert!(err <= tol, "tan({x}): {err:e} > {tol:e}");
+            a += 0.000_37;
+        }
+        // powf through the f32 kernels: their 3e-6 relative (math::single), plus the f32
+        // rounding of the two arguments (half an ulp, 6e-8 relative each, times |e ln x| <= 14
+        // for the exponent's): 4e-6 relative, plus an LSB.
+        for &x in &[1e-4, 0.01, 0.3, 1.0, 2.5, 100.0, 1e4] {
+            for &e in &[0.1, 0.5, 0.7, 1.0, 1.5] {
+                let (xf, ef) = (Fix::from_f64(x), Fix::from_f64(e));
+                let want = xf.to_f64().powf(ef.to_f64());
+                let got = xf.powf(ef).to_f64();
+                assert!(
+                    (got - want).abs() <= 4e-6 * want + lsb,
+                    "powf({x}, {e}) = {got}, not {want}"
+                );
+            }
+        }
+        assert_eq!(Fix::zero().powf(Fix::from_f64(0.5)), Fix::zero());
+        assert_eq!(
+            Fix::from_f64(2e9).powf(Fix::from_f64(2.0)),
+            Fix::from_bits(i64::MAX)
+        );
+    }
+
+    #[test]
     fn fixed_saturates_instead_of_panicking() {
         let big = Fix::from_f64(2.0e9);
         assert_eq!(

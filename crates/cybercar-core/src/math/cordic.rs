@@ -263,12 +263,180 @@ pub const fn floor(v: i64) -> i64 {
     v & !(ONE - 1)
 }
 
-/// The nearest integer, halves away from zero, saturating at the range's ends.
+/// The nearest integer, halves away from zero, saturating at the top of the range (where the
+/// nearest integer, 2^31, is not representable).
 #[inline]
 pub const fn round(v: i64) -> i64 {
-    if v >= 0 {
-        floor(v.saturating_add(ONE / 2))
+    let f = floor(v);
+    let d = v - f; // in [0, 1), exact
+    if d > ONE / 2 || (d == ONE / 2 && v >= 0) {
+        f.saturating_add(ONE)
     } else {
-        floor(v.saturating_neg().saturating_add(ONE / 2)).saturating_neg()
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LSB: f64 = 1.0 / 4_294_967_296.0;
+
+    fn val(bits: i64) -> f64 {
+        bits as f64 * LSB
+    }
+
+    fn bits(v: f64) -> i64 {
+        (v / LSB).round() as i64
+    }
+
+    fn sweep(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = i64> {
+        (0..=n).map(move |i| bits(lo + (hi - lo) * i as f64 / n as f64))
+    }
+
+    // Budget of sin_cos and atan2: the residual angle after N = 34 steps (2^-33, 0.5 LSB), the
+    // output's rounding (0.5 LSB) and the Q60 shifts' truncation (34 * 2^-60, nil): 1 LSB, and
+    // 2 LSB leaves room for the table's rounding and the gain's.
+    const CORDIC_ABS: f64 = 2.0 * LSB;
+
+    #[test]
+    fn compile_time_tables_match_f64() {
+        for (i, &t) in ATAN_TABLE.iter().enumerate() {
+            let exact = (2f64.powi(-(i as i32))).atan();
+            // f64's own atan is good to 1 ulp (2^-53 relative); the table is rounded to 2^-61.
+            assert!(
+                (t as f64 / 2f64.powi(60) - exact).abs() <= exact * 3e-16 + 2f64.powi(-61),
+                "atan(2^-{i})"
+            );
+        }
+        let g: f64 = (0..N)
+            .map(|i| 1.0 / (1.0 + 4f64.powi(-(i as i32))).sqrt())
+            .product();
+        assert!((GAIN as f64 / 2f64.powi(60) - g).abs() <= 1e-15, "{g}");
+        assert_eq!(PI, bits(core::f64::consts::PI));
+        assert_eq!(FRAC_PI_2, bits(core::f64::consts::FRAC_PI_2));
+    }
+
+    #[test]
+    fn sin_cos_within_two_lsb() {
+        let mut worst = 0.0f64;
+        let far = [-2147483600.0, -1e6, -12345.678, 1000.0, 7e5, 2147483600.0]
+            .into_iter()
+            .map(bits);
+        for a in sweep(-7.0, 7.0, 400_000)
+            .chain(sweep(-1000.0, 1000.0, 100_000))
+            .chain(far)
+            .chain([
+                0,
+                1,
+                -1,
+                PI,
+                -PI,
+                PI + 1,
+                FRAC_PI_2,
+                -FRAC_PI_2,
+                i64::MAX,
+                i64::MIN,
+            ])
+        {
+            let (s, c) = sin_cos(a);
+            // The reference from the exact argument: f64 sin is accurate for these magnitudes
+            // to far below an LSB (its reduction is exact).
+            let x = a as f64 * LSB;
+            let (s64, c64) = (x.sin(), x.cos());
+            // The f64 argument itself is rounded to 53 bits for |x| > 2^21: that moves sin by
+            // up to ulp(x) / 2.
+            let arg_err = if x.abs() > 2f64.powi(20) {
+                x.abs() * 2f64.powi(-53)
+            } else {
+                0.0
+            };
+            let es = (val(s) - s64).abs().max((val(c) - c64).abs());
+            worst = worst.max(es - arg_err);
+            assert!(es <= CORDIC_ABS + arg_err, "sin_cos({x}): {es:e}");
+        }
+        println!("Fix sin_cos max error {:.2} LSB", worst / LSB);
+    }
+
+    #[test]
+    fn atan2_within_two_lsb() {
+        let mut worst = 0.0f64;
+        for r in [1e-6, 1e-3, 0.7, 1.0, 40.0, 1e4, 2e9] {
+            for th in (0..=20_000).map(|i| -3.14159 + 6.28318 * i as f64 / 20_000.0) {
+                let (y, x) = (bits(r * th.sin()), bits(r * th.cos()));
+                let a = atan2(y, x);
+                let e = (val(a) - (val(y)).atan2(val(x))).abs();
+                worst = worst.max(e);
+                assert!(e <= CORDIC_ABS, "atan2({}, {}): {e:e}", val(y), val(x));
+            }
+        }
+        println!("Fix atan2 max error {:.2} LSB", worst / LSB);
+        assert_eq!(atan2(0, 0), 0);
+        assert!((val(atan2(0, -ONE)) - core::f64::consts::PI).abs() <= CORDIC_ABS);
+        assert!((val(atan2(-1, -ONE)) + core::f64::consts::PI).abs() <= CORDIC_ABS);
+        for (y, x) in [
+            (i64::MAX, i64::MAX),
+            (i64::MIN, 1),
+            (1, i64::MIN),
+            (i64::MIN, i64::MIN),
+        ] {
+            let e = (val(atan2(y, x)) - val(y).atan2(val(x))).abs();
+            assert!(e <= CORDIC_ABS, "atan2 bits ({y}, {x}): {e:e}");
+        }
+        // atan(v) = atan2(v, 1) over the arguments the laws see (l w / v up to the range's end).
+        for v in sweep(-50.0, 50.0, 200_000).chain([i64::MAX, i64::MIN, 1, -1]) {
+            let e = (val(atan2(v, ONE)) - val(v).atan()).abs();
+            assert!(e <= CORDIC_ABS, "atan({}): {e:e}", val(v));
+        }
+    }
+
+    /// floor(sqrt(n)) for a u128 by a method other than the kernel's (binary search).
+    fn isqrt_ref(n: u128) -> u128 {
+        let (mut lo, mut hi) = (0u128, 1u128 << 64);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if mid * mid <= n {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    #[test]
+    fn sqrt_is_rounded_to_nearest_everywhere() {
+        let mut cases: Vec<i64> = (0..63).flat_map(|e| [1i64 << e, (1i64 << e) + 1]).collect();
+        cases.extend((1..200_000i64).map(|i| i * 46_116_860_184_273));
+        cases.extend([i64::MAX, i64::MAX - 1, ONE, 4 * ONE, 2 * ONE, 3]);
+        for v in cases {
+            let n = (v as u128) << 32;
+            let r = isqrt_ref(n);
+            // Nearest: round up when n >= (r + 1/2)^2 = r^2 + r + 1/4, i.e. n - r^2 > r.
+            let want = if n - r * r > r { r + 1 } else { r } as i64;
+            assert_eq!(sqrt(v), want, "sqrt bits {v}");
+        }
+        assert_eq!(sqrt(0), 0);
+        assert_eq!(sqrt(-5), 0);
+        assert_eq!(sqrt(4 * ONE), 2 * ONE);
+    }
+
+    #[test]
+    fn round_and_floor_are_exact() {
+        for v in sweep(-1000.0, 1000.0, 100_000).chain([
+            ONE / 2,
+            -ONE / 2,
+            5 * ONE / 2,
+            -5 * ONE / 2,
+            1,
+            -1,
+        ]) {
+            assert_eq!(val(floor(v)), val(v).floor(), "floor {}", val(v));
+            assert_eq!(val(round(v)), val(v).round(), "round {}", val(v));
+        }
+        // Saturation at the ends instead of overflow.
+        assert_eq!(round(i64::MAX), i64::MAX);
+        assert_eq!(round(i64::MIN), i64::MIN);
+        assert_eq!(floor(i64::MIN), i64::MIN);
     }
 }
