@@ -340,19 +340,11 @@ impl Mul for Fix {
 }
 impl Div for Fix {
     type Output = Fix;
-    /// Saturating division; x / 0 gives the largest value of x's sign (0 / 0 gives 0).
+    /// Saturating division, truncated toward zero; x / 0 gives the largest value of x's sign
+    /// (0 / 0 gives 0). Integer-only ([`crate::math::cordic::div`], no `u128` division).
     #[inline]
     fn div(self, o: Fix) -> Fix {
-        if o.0 == fixed::types::I32F32::ZERO {
-            return if self.0 > 0 {
-                Fix(fixed::types::I32F32::MAX)
-            } else if self.0 < 0 {
-                Fix(fixed::types::I32F32::MIN)
-            } else {
-                self
-            };
-        }
-        Fix(self.0.saturating_div(o.0))
+        Fix::from_bits(math::cordic::div(self.to_bits(), o.to_bits()))
     }
 }
 impl Neg for Fix {
