@@ -333,9 +333,10 @@ impl Sub for Fix {
 }
 impl Mul for Fix {
     type Output = Fix;
+    /// Saturating product, rounded toward minus infinity ([`crate::math::cordic::mul`]).
     #[inline]
     fn mul(self, o: Fix) -> Fix {
-        Fix(self.0.saturating_mul(o.0))
+        Fix::from_bits(math::cordic::mul(self.to_bits(), o.to_bits()))
     }
 }
 impl Div for Fix {

@@ -265,6 +265,48 @@ pub fn sqrt(v: i64) -> i64 {
     root as i64
 }
 
+/// Q31.32 product a b (bits in, bits out), rounded toward minus infinity and saturating on
+/// overflow (as `fixed`'s `saturating_mul`, bit for bit).
+///
+/// Four 32 x 32 -> 64-bit products of the magnitudes (`umull` on a Cortex-M4) instead of the
+/// sign-extended 128 x 128-bit multiplication a generic `i128` product lowers to (~70
+/// instructions there, ~25 here).
+#[inline]
+pub fn mul(a: i64, b: i64) -> i64 {
+    let neg = (a < 0) != (b < 0);
+    let (x, y) = (a.unsigned_abs(), b.unsigned_abs());
+    let (x0, x1) = (x & 0xffff_ffff, x >> 32);
+    let (y0, y1) = (y & 0xffff_ffff, y >> 32);
+    let p00 = x0 * y0;
+    let p01 = x0 * y1;
+    let p10 = x1 * y0;
+    let p11 = x1 * y1;
+    // |a b| >> 32 = p11 2^32 + p01 + p10 + (p00 >> 32); p11 >= 2^32 already overflows.
+    let saturated = if neg { i64::MIN } else { i64::MAX };
+    if p11 >> 32 != 0 {
+        return saturated;
+    }
+    let (m, c1) = (p11 << 32).overflowing_add(p01);
+    let (m, c2) = m.overflowing_add(p10);
+    let (m, c3) = m.overflowing_add(p00 >> 32);
+    if c1 || c2 || c3 {
+        return saturated;
+    }
+    if neg {
+        // floor(-|p| / 2^32) = -ceil(|p| / 2^32): one more when the dropped bits are not 0.
+        let m = m as u128 + u128::from(p00 & 0xffff_ffff != 0);
+        if m > 1 << 63 {
+            i64::MIN
+        } else {
+            (m as i64).wrapping_neg()
+        }
+    } else if m > i64::MAX as u64 {
+        i64::MAX
+    } else {
+        m as i64
+    }
+}
+
 /// Q31.32 quotient a / b (bits in, bits out), truncated toward zero and saturating on overflow
 /// (as `fixed`'s `saturating_div`, bit for bit); b = 0 gives the largest value of a's sign and
 /// 0 / 0 gives 0.
@@ -479,6 +521,48 @@ mod tests {
         assert_eq!(sqrt(0), 0);
         assert_eq!(sqrt(-5), 0);
         assert_eq!(sqrt(4 * ONE), 2 * ONE);
+    }
+
+    #[test]
+    fn mul_is_fixeds_saturating_mul_bit_for_bit() {
+        use fixed::types::I32F32;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut cases: Vec<(i64, i64)> = Vec::new();
+        for _ in 0..200_000 {
+            let (x, y) = (next(), next());
+            let (sa, sb) = ((x % 64) as u32, (y % 64) as u32);
+            cases.push(((next() >> sa) as i64, (next() >> sb) as i64));
+        }
+        let edges = [
+            0,
+            1,
+            -1,
+            ONE,
+            -ONE,
+            ONE / 2,
+            i64::MAX,
+            i64::MIN,
+            i64::MIN + 1,
+            3,
+            -7,
+        ];
+        for &a in &edges {
+            for &b in &edges {
+                cases.push((a, b));
+            }
+        }
+        for (a, b) in cases {
+            let want = I32F32::from_bits(a)
+                .saturating_mul(I32F32::from_bits(b))
+                .to_bits();
+            assert_eq!(mul(a, b), want, "mul({a}, {b})");
+        }
     }
 
     #[test]
