@@ -9,12 +9,15 @@
 //! Errors against `f64` on the exact value of the argument (asserted in the tests of
 //! `crate::scalar`), with 1 LSB = 2^-32 = 2.3e-10:
 //!
-//! | function | range | max error |
+//! | function | range | budget (measured) |
 //! |---|---|---|
-//! | [`sin_cos`] | every Q31.32 angle | 2 LSB (4.7e-10) absolute |
-//! | [`atan2`] | every pair of Q31.32 numbers | 2 LSB absolute |
-//! | [`sqrt`] | every non-negative Q31.32 number | 0.5 LSB (rounded to nearest) |
-//! | [`round`], [`floor`] | every Q31.32 number | exact (saturating at the range's ends) |
+//! | [`sin_cos`] | every Q31.32 angle | 2 LSB = 4.7e-10 absolute (0.62 LSB) |
+//! | [`atan2`] (and atan = atan2(v, 1)) | every pair of Q31.32 numbers | 2 LSB absolute (0.99 LSB) |
+//! | [`sqrt`] | every non-negative Q31.32 number | 0.5 LSB: rounded to nearest (exact) |
+//! | [`mul`], [`div`] | every pair | bit-identical to `fixed`'s saturating ops |
+//! | [`round`], [`floor`] | every Q31.32 number | exact (saturating at the top) |
+//!
+//! `tan` is sin / cos (one CORDIC run and one [`div`]): 2 LSB (1/\|cos\| + \|sin\|/cos^2) + 1 LSB.
 
 /// Fraction bits of the Q31.32 format.
 pub const FRAC: u32 = 32;
@@ -138,7 +141,7 @@ const fn q60_to_q32(v: i64) -> i64 {
 pub fn sin_cos(angle: i64) -> (i64, i64) {
     // Reduce to [-pi, pi] in Q60. Inside it the shift is exact; beyond, the multiple of 2 pi is
     // taken in i128 with 2 pi to 2^-60 (k < 2^29, so the reduction adds below 2^-31 LSB).
-    let mut z = if angle <= PI && angle >= -PI {
+    let mut z = if (-PI..=PI).contains(&angle) {
         angle << (W - FRAC)
     } else {
         let a = (angle as i128) << (W - FRAC);
@@ -464,7 +467,9 @@ mod tests {
     fn atan2_within_two_lsb() {
         let mut worst = 0.0f64;
         for r in [1e-6, 1e-3, 0.7, 1.0, 40.0, 1e4, 2e9] {
-            for th in (0..=20_000).map(|i| -3.14159 + 6.28318 * i as f64 / 20_000.0) {
+            for th in (0..=20_000)
+                .map(|i| (i as f64 / 10_000.0 - 1.0) * 0.999_999 * core::f64::consts::PI)
+            {
                 let (y, x) = (bits(r * th.sin()), bits(r * th.cos()));
                 let a = atan2(y, x);
                 let e = (val(a) - (val(y)).atan2(val(x))).abs();

@@ -34,7 +34,7 @@ const FRAC_2_PI: f32 = 0.636_619_75;
 // pi/2 and pi/4 as f32 plus the rounding error of each (for the atan kernels' final additions).
 const PIO2_HI: f32 = 1.570_796_4;
 const PIO2_LO: f32 = -4.371_139e-8;
-const PIO4_HI: f32 = 0.785_398_2;
+const PIO4_HI: f32 = core::f32::consts::FRAC_PI_4;
 const PIO4_LO: f32 = -2.185_569_4e-8;
 const PI_HI: f32 = core::f32::consts::PI;
 const PI_LO: f32 = -8.742_278e-8;
@@ -64,7 +64,7 @@ const L1: f32 = 0.961_798_85;
 const L2: f32 = 0.576_714_4;
 const L3: f32 = 0.431_735_87;
 // 2^r = 1 + r (E1 + r (E2 + ...)), |r| <= 1/2: relative error 1.9e-9.
-const E1: f32 = 0.693_147_2;
+const E1: f32 = core::f32::consts::LN_2;
 const E2: f32 = 0.240_226_46;
 const E3: f32 = 0.055_503_286;
 const E4: f32 = 0.009_618_489;
@@ -78,8 +78,8 @@ const TWO_POW_23: f32 = 8_388_608.0;
 /// NaN and the infinities pass through.
 #[inline]
 pub fn round(x: f32) -> f32 {
-    // Written as a negated test so NaN takes the pass-through branch.
-    if !(x.abs() < TWO_POW_23) {
+    // NaN and the infinities pass through, as do integers beyond 2^23.
+    if x.is_nan() || x.abs() >= TWO_POW_23 {
         return x;
     }
     // |x| < 2^23 fits an i32; the cast truncates toward zero and the difference is exact.
@@ -98,7 +98,7 @@ pub fn round(x: f32) -> f32 {
 /// The largest integer not above `x`; exact for every `f32`, NaN and the infinities pass through.
 #[inline]
 pub fn floor(x: f32) -> f32 {
-    if !(x.abs() < TWO_POW_23) {
+    if x.is_nan() || x.abs() >= TWO_POW_23 {
         return x;
     }
     let t = x as i32 as f32;
@@ -118,13 +118,7 @@ fn reduce_pio2(x: f32) -> (f32, i32) {
     let r = ((x - k * PIO2_P1) - k * PIO2_P2) - k * PIO2_P3;
     // Beyond TRIG_EXACT_LIMIT the products round and r can leave the kernels' interval by about
     // ulp(x): the clamp keeps the answer in [-1, 1] (a no-op within the limit).
-    let r = if r > R_MAX {
-        R_MAX
-    } else if r < -R_MAX {
-        -R_MAX
-    } else {
-        r
-    };
+    let r = r.clamp(-R_MAX, R_MAX);
     // A saturating cast: beyond 2^31 the quadrant is arbitrary but defined.
     (r, (k as i32) & 3)
 }
@@ -277,7 +271,7 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 /// the error to below the rounding): 13 multiplications and additions, no division.
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return if x == 0.0 { x } else { f32::NAN };
     }
     if x == f32::INFINITY {
@@ -305,7 +299,7 @@ fn exp2(y: f32) -> f32 {
     if y >= 128.0 {
         return f32::INFINITY;
     }
-    if !(y > -150.0) {
+    if y.is_nan() || y <= -150.0 {
         return if y.is_nan() { y } else { 0.0 };
     }
     let n = round(y);
@@ -498,6 +492,8 @@ mod tests {
         assert_eq!(tan(0.0), 0.0);
     }
 
+    const PI64: f64 = core::f64::consts::PI;
+
     #[test]
     fn atan_and_atan2_within_budget() {
         // The polynomial's 2.1e-8 relative, the reduction's division (half an ulp of u) and the
@@ -522,7 +518,7 @@ mod tests {
         // +-pi the result's own ulp is 2.4e-7: budget 2 ulp of 1 plus half an ulp of the result.
         let mut worst2 = 0.0f64;
         for r in [1e-3, 0.5, 1.0, 37.0, 1e4] {
-            for th in sweep(-3.1415926, 3.1415926, 100_000) {
+            for th in sweep(-0.999_999_9 * PI64, 0.999_999_9 * PI64, 100_000) {
                 let (y, x) = (
                     (r * f64::from(th).sin()) as f32,
                     (r * f64::from(th).cos()) as f32,
