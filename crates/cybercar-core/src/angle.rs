@@ -103,6 +103,6 @@ mod tests {
         // f32's pi is 8.7e-8 above pi, so -PI is just outside (-pi, pi]: it wraps to just below
         // PI (3.1415925), not to PI itself.
         let w = wrap_angle(-core::f32::consts::PI);
-        assert!(w < core::f32::consts::PI && w > core::f32::consts::PI - 3e-7);
+        assert_eq!(w, f32::from_bits(core::f32::consts::PI.to_bits() - 1));
     }
 }
