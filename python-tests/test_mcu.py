@@ -148,6 +148,25 @@ def test_symbol_classes():
         assert not mcu.PANIC.search(name), name
     # Legacy mangling: the path segments, without the hash.
     assert mcu.readable("_ZN4core9panicking5panic17h0123456789abcdefE") == "core::panicking::panic"
+    # v0 mangling (rustc's default for the sysroot here), as binutils' `nm -C` prints them.
+    v0 = {
+        "_RNvNtCs7ldSeZOOJos_4core9panicking9panic_fmt": "core::panicking::panic_fmt",
+        "_RNvNtNtCs7NhdfSRABLd_17compiler_builtins5float3add8___adddf3":
+            "compiler_builtins::float::add::__adddf3",
+        "_RNvNtNtCs7ldSeZOOJos_4core9panicking11panic_const23panic_const_div_by_zero":
+            "core::panicking::panic_const::panic_const_div_by_zero",
+    }
+    for raw, name in v0.items():
+        assert mcu.readable(raw) == name
+
+
+def test_every_linked_symbol_is_named(measured):
+    # The symbol checks read demangled names: none may be left mangled (unparsed).
+    results, _ = measured
+    for name in results:
+        elf = mcu.read_elf(mcu.elf_path(name))
+        left = [s for s in elf.symbols if s.startswith(("_R", "_ZN"))]
+        assert left == [], f"{name}: not demangled: {left}"
 
 
 def test_emulator_counts_every_issued_instruction(measured):

@@ -67,7 +67,6 @@ BUDGETS = {
     "path_following_eq35_f32": 2000,
     "polar_f32": 2000,
     "cmsmc_f32": 250,
-    "switching_f32": 2000,
     "trajectory_sample_f32": 500,
     "tracking_fix": 6000,
 }
@@ -227,8 +226,149 @@ PANIC = re.compile(
 )
 
 
+class _V0:
+    """A small demangler of Rust's v0 symbols (RFC 2603), for paths: crate roots, nested names,
+    generic instantiations (their arguments skipped), backrefs. Enough to name what a step ELF
+    links (core::panicking::panic_fmt, compiler_builtins::float::add::__adddf3, ...)."""
+
+    def __init__(self, s: str):
+        self.s, self.i = s, 2  # after "_R"
+
+    def peek(self) -> str:
+        return self.s[self.i] if self.i < len(self.s) else ""
+
+    def take(self) -> str:
+        c = self.peek()
+        if not c:
+            raise ValueError("truncated symbol")
+        self.i += 1
+        return c
+
+    def base62(self) -> int:
+        if self.peek() == "_":
+            self.i += 1
+            return 0
+        n = 0
+        while (c := self.take()) != "_":
+            n = n * 62 + int(c, 36) + (26 if c.isupper() else 0)
+        return n + 1
+
+    def ident(self) -> str:
+        if self.peek() == "s":
+            self.i += 1
+            self.base62()
+        if self.peek() == "u":
+            raise ValueError("punycode identifiers are not handled")
+        j = self.i
+        while self.peek().isdigit():
+            self.i += 1
+        n = int(self.s[j : self.i])
+        if self.peek() == "_":
+            self.i += 1
+        out = self.s[self.i : self.i + n]
+        self.i += n
+        return out
+
+    def backref(self, f):
+        pos = self.base62() + 2
+        here, self.i = self.i, pos
+        try:
+            return f()
+        finally:
+            self.i = here
+
+    def path(self) -> List[str]:
+        c = self.take()
+        if c == "C":
+            return [self.ident()]
+        if c == "N":
+            self.take()  # namespace
+            inner = self.path()
+            name = self.ident()
+            return inner + [name] if name else inner
+        if c == "I":
+            inner = self.path()
+            while self.peek() != "E":
+                self.generic_arg()
+            self.i += 1
+            return inner
+        if c in "MX":
+            if self.peek() == "s":
+                self.i += 1
+                self.base62()
+            self.path()
+            self.type_()
+            return self.path() if c == "X" else ["<impl>"]
+        if c == "Y":
+            self.type_()
+            return self.path()
+        if c == "B":
+            return self.backref(self.path)
+        raise ValueError(f"path tag {c!r}")
+
+    def generic_arg(self) -> None:
+        c = self.peek()
+        if c == "L":
+            self.i += 1
+            self.base62()
+        elif c == "K":
+            self.i += 1
+            self.const()
+        else:
+            self.type_()
+
+    def const(self) -> None:
+        if self.peek() == "p":
+            self.i += 1
+        elif self.peek() == "B":
+            self.i += 1
+            self.backref(self.const)
+        else:
+            self.type_()
+            if self.peek() == "n":
+                self.i += 1
+            while self.take() != "_":
+                pass
+
+    def type_(self) -> None:
+        c = self.peek()
+        if c in "abcdefhijlmnostuvxyz" and c:
+            self.i += 1
+        elif c in "CNIMXY":
+            self.path()
+        elif c == "B":
+            self.i += 1
+            self.backref(self.type_)
+        elif c in "SPO":
+            self.i += 1
+            self.type_()
+        elif c in "RQ":
+            self.i += 1
+            if self.peek() == "L":
+                self.i += 1
+                self.base62()
+            self.type_()
+        elif c == "A":
+            self.i += 1
+            self.type_()
+            self.const()
+        elif c == "T":
+            self.i += 1
+            while self.peek() != "E":
+                self.type_()
+            self.i += 1
+        else:
+            raise ValueError(f"type tag {c!r} not handled")
+
+
 def demangle_parts(symbol: str) -> List[str]:
-    """The path segments of a legacy-mangled Rust symbol (`_ZN...E`), else the symbol itself."""
+    """The path segments of a mangled Rust symbol: legacy (`_ZN...E`, hash dropped) or v0 (`_R...`,
+    crate disambiguators dropped); any other symbol as itself."""
+    if symbol.startswith("_R"):
+        try:
+            return _V0(symbol).path()
+        except (ValueError, IndexError):
+            return [symbol]
     if not symbol.startswith("_ZN"):
         return [symbol]
     parts, i, s = [], 3, symbol
@@ -239,14 +379,13 @@ def demangle_parts(symbol: str) -> List[str]:
         n = int(s[i:j])
         parts.append(s[j : j + n])
         i = j + n
+    if len(parts) > 1 and re.fullmatch(r"h[0-9a-f]{16}", parts[-1]):
+        parts = parts[:-1]
     return parts or [symbol]
 
 
 def readable(symbol: str) -> str:
-    parts = demangle_parts(symbol)
-    if len(parts) > 1 and re.fullmatch(r"h[0-9a-f]{16}", parts[-1]):
-        parts = parts[:-1]
-    return "::".join(parts)
+    return "::".join(demangle_parts(symbol))
 
 
 @dataclass

@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 
 echo "== cargo test"
 cargo test --workspace --exclude cybercar-py
+# The MCU step crate is its own workspace (mcu/); its ELFs are measured by python-tests/test_mcu.py.
+cargo test --manifest-path mcu/Cargo.toml
 
 # Python: a virtual environment of the project's own (.venv), created on first use.
 if [ -d python-tests ] || [ -d crates/cybercar-py ]; then
