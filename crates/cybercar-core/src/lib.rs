@@ -5,6 +5,7 @@
 //!   Table 2 loop that keeps the ISO 2631-1 r.m.s. acceleration comfortable (Eq. 3-6).
 //! - [`trajectory`]: the time-sampled reference (pose, v, w, curvature, steering, accelerations).
 //! - [`control`]: the sliding-mode laws of both papers.
+//! - [`export`]: a trajectory for a firmware (a checked binary blob, Rust source for flash).
 //!
 //! Everything is generic over [`Real`] (`f64`, `f32`, fixed-point [`Fix`]). Planning needs the
 //! `alloc` feature; evaluating a trajectory and every control step allocate nothing.
@@ -17,6 +18,7 @@ pub mod angle;
 pub mod comfort;
 pub mod control;
 pub mod example;
+pub mod export;
 pub mod path;
 pub mod planner;
 pub mod profile;

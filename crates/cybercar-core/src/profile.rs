@@ -170,15 +170,9 @@ impl<S: Real> SpeedProfile<S> {
     pub fn piece_at(&self, t: S) -> (usize, S) {
         let h = self.piece_duration;
         let t = t.clamp(S::zero(), self.duration());
-        let q = (t * self.inv_piece_duration).to_f64();
-        let j = if q >= (PIECES - 1) as f64 {
-            PIECES - 1
-        } else if q > 0.0 {
-            q as usize
-        } else {
-            0
-        };
-        (j, t - S::from_f64(j as f64) * h)
+        // Within the scalar (no f64 on an MCU's sample path).
+        let j = (t * self.inv_piece_duration).floor_index(PIECES - 1);
+        (j, t - S::from_index(j) * h)
     }
 
     /// Motion at segment-local time `t`, s (clamped to [0, duration]).

@@ -1,17 +1,20 @@
 //! A planned trajectory: the path, the velocity profile of every segment, and its comfort
 //! figures; sampled in time into the reference signals the controllers track.
 //!
-//! Sampling never allocates: a binary search over the segment start times, a division for the
-//! piece, the arc-length table for u(s) ([`QuinticSegment::u_at_arc_length_approx`], good to
-//! about 2e-7 in u, i.e. a few micrometres of position) and one evaluation of the quintic.
+//! Sampling never allocates: a bucket table (or a binary search) over the segment start times, a
+//! product for the piece, the arc-length table for u(s)
+//! ([`QuinticSegment::u_at_arc_length_approx`], good to about 2e-7 in u, i.e. a few micrometres of
+//! position) and one evaluation of the quintic.
+//!
+//! There is one sampling code path, [`TrajectoryRef`]: a view of borrowed slices that a firmware
+//! keeps in flash (its [`TrajectoryRef::from_raw_parts`] is a `const fn`, so generated source
+//! builds one in a `static`). The owned [`Trajectory`] (feature `alloc`) hands one out
+//! ([`Trajectory::view`]) and its queries delegate to it; so does the fixed-capacity
+//! [`crate::export::TrajectoryBuf`] that a binary blob decodes into without an allocator.
 
 use crate::comfort::Comfort;
-#[cfg(feature = "alloc")]
-use crate::path::QuinticSegment;
-#[cfg(feature = "alloc")]
-use crate::profile::Motion;
-use crate::profile::SpeedProfile;
-#[cfg(feature = "alloc")]
+use crate::path::{ClosestPointTracker, PathSegment, QuinticSegment};
+use crate::profile::{Motion, SpeedProfile};
 use crate::reference::{Pose, RefSample};
 use crate::scalar::Real;
 
@@ -66,7 +69,7 @@ impl<S: Real> SegmentPlan<S> {
     }
 
     #[cfg(feature = "alloc")]
-    fn cast<T: Real>(&self) -> SegmentPlan<T> {
+    pub(crate) fn cast<T: Real>(&self) -> SegmentPlan<T> {
         let c = |v: S| T::from_f64(v.to_f64());
         SegmentPlan {
             t_start: c(self.t_start),
@@ -82,6 +85,211 @@ impl<S: Real> SegmentPlan<S> {
                 peak_lat: c(self.comfort.peak_lat),
             },
         }
+    }
+}
+
+/// A planned trajectory over borrowed data: what sampling needs, and nothing it must allocate.
+///
+/// Every query of [`Trajectory`] that evaluates the plan runs here (the owned form delegates), so
+/// a view of the same numbers samples bit for bit like the trajectory it came from, whatever
+/// holds the numbers: a [`Trajectory`] ([`Trajectory::view`]), a
+/// [`TrajectoryBuf`](crate::export::TrajectoryBuf) decoded from a blob, or `static` arrays in
+/// flash written by `cybercar plan --export FILE --format rust`.
+///
+/// No query panics or allocates. Inconsistent raw parts (slices of different lengths, bucket
+/// entries past the last segment) are cut to their common length and clamped, not trusted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectoryRef<'a, S> {
+    segments: &'a [PathSegment<S>],
+    plans: &'a [SegmentPlan<S>],
+    t_starts: &'a [S],
+    buckets: &'a [u16],
+    bucket_rate: S,
+    duration: S,
+    wheelbase: S,
+}
+
+/// `a` cut to at most `n` elements (`const`: slices in a `static` initialiser).
+const fn cut<T>(a: &[T], n: usize) -> &[T] {
+    if a.len() > n {
+        a.split_at(n).0
+    } else {
+        a
+    }
+}
+
+const fn min_len(a: usize, b: usize) -> usize {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+impl<'a, S> TrajectoryRef<'a, S> {
+    /// A view from its raw parts (a `const fn`, usable in a `static`):
+    ///
+    /// - `segments[k]`: the curve of segment k placed on the path (`s_start`, m);
+    /// - `plans[k]`: the segment's plan (its `t_start`, s, and its velocity profile);
+    /// - `t_starts[k]` = `plans[k].t_start`, s (kept apart: the time search touches one array);
+    /// - `buckets[i]`: the segment running at time i / `bucket_rate` (empty: binary search);
+    /// - `bucket_rate`: buckets per second, 1/s;
+    /// - `duration`: t_fin, s; `wheelbase`: l for the steering angle, m.
+    ///
+    /// The three per-segment slices are cut to the shortest of them.
+    pub const fn from_raw_parts(
+        segments: &'a [PathSegment<S>],
+        plans: &'a [SegmentPlan<S>],
+        t_starts: &'a [S],
+        buckets: &'a [u16],
+        bucket_rate: S,
+        duration: S,
+        wheelbase: S,
+    ) -> Self {
+        let n = min_len(min_len(segments.len(), plans.len()), t_starts.len());
+        TrajectoryRef {
+            segments: cut(segments, n),
+            plans: cut(plans, n),
+            t_starts: cut(t_starts, n),
+            buckets,
+            bucket_rate,
+            duration,
+            wheelbase,
+        }
+    }
+
+    /// The placed path segments.
+    pub const fn path_segments(&self) -> &'a [PathSegment<S>] {
+        self.segments
+    }
+
+    /// The planned segments (profile, times, comfort).
+    pub const fn segments(&self) -> &'a [SegmentPlan<S>] {
+        self.plans
+    }
+
+    /// The segment start times, s.
+    pub const fn t_starts(&self) -> &'a [S] {
+        self.t_starts
+    }
+
+    /// The time-bucket table: the segment running at the start of each bucket.
+    pub const fn buckets(&self) -> &'a [u16] {
+        self.buckets
+    }
+}
+
+impl<'a, S: Real> TrajectoryRef<'a, S> {
+    /// Buckets per second of [`buckets`](Self::buckets), 1/s.
+    pub fn bucket_rate(&self) -> S {
+        self.bucket_rate
+    }
+
+    /// t_fin, s.
+    pub fn duration(&self) -> S {
+        self.duration
+    }
+
+    /// The wheelbase l used for the steering angle, m.
+    pub fn wheelbase(&self) -> S {
+        self.wheelbase
+    }
+
+    /// s_fin, m: where the last segment ends (0 without segments).
+    pub fn length(&self) -> S {
+        match self.segments.last() {
+            Some(p) => p.s_start + p.curve.length(),
+            None => S::zero(),
+        }
+    }
+
+    /// A closest-point tracker on this trajectory's path (what the path-following laws use),
+    /// starting at the path start.
+    pub fn tracker(&self) -> ClosestPointTracker<'a, S> {
+        ClosestPointTracker::from_segments(self.segments)
+    }
+
+    /// The segment running at time `t`, s (clamped into the trajectory).
+    pub fn segment_at(&self, t: S) -> usize {
+        // The bucket holding t names the segment running at its start; a bucket is at most
+        // half a segment long, so the segment at t is that one or the next.
+        let ts = self.t_starts;
+        let n = ts.len();
+        if n == 0 {
+            return 0;
+        }
+        let start = if self.buckets.is_empty() {
+            // No bucket table (more segments than u16 counts): binary search.
+            ts.partition_point(|&s| s <= t).saturating_sub(1)
+        } else {
+            let b = (t * self.bucket_rate).floor_index(self.buckets.len() - 1);
+            self.buckets.get(b).map_or(0, |&k| usize::from(k))
+        };
+        let mut k = start.min(n - 1);
+        while k + 1 < n && ts[k + 1] <= t {
+            k += 1;
+        }
+        k
+    }
+
+    /// Segment k's profile motion at time `t` (segment-local arc length clamped to the curve,
+    /// at rest outside the trajectory), with its curve and start arc length.
+    #[inline]
+    fn local(&self, k: usize, t: S) -> Option<(Motion<S>, &'a QuinticSegment<S>, S)> {
+        let (plan, placed) = (self.plans.get(k)?, self.segments.get(k)?);
+        let mut m = plan.profile.at(t - plan.t_start);
+        let curve = &placed.curve;
+        m.s = m.s.clamp(S::zero(), curve.length());
+        let inside = t > S::zero() && t < self.duration;
+        if !inside {
+            // Outside the trajectory (or exactly at its ends) the vehicle is at rest.
+            m.v = S::zero();
+            m.a = S::zero();
+            m.jerk = S::zero();
+        }
+        Some((m, curve, placed.s_start))
+    }
+
+    /// Arc length, speed, acceleration and jerk at time `t`, s (clamped: at rest before the
+    /// start and after the end). The arc length is global.
+    pub fn motion(&self, t: S) -> Motion<S> {
+        match self.local(self.segment_at(t), t) {
+            Some((m, _, s0)) => Motion { s: s0 + m.s, ..m },
+            None => Motion::default(),
+        }
+    }
+
+    /// The reference signals at time `t`, s. Before the start and after the end the reference
+    /// stands at the first or last pose, at rest. Never allocates, never panics.
+    pub fn sample(&self, t: S) -> RefSample<S> {
+        let Some((m, curve, s0)) = self.local(self.segment_at(t), t) else {
+            return RefSample::default();
+        };
+        let u = curve.u_at_arc_length_approx(m.s);
+        let p = curve.eval(u);
+        let k_ds = p.dcurvature_ds;
+        RefSample {
+            t,
+            s: s0 + m.s,
+            pose: Pose::new(p.x, p.y, p.theta),
+            v: m.v,
+            w: m.v * p.curvature,
+            curvature: p.curvature,
+            accel_long: m.a,
+            accel_lat: p.curvature * m.v * m.v,
+            // d/dt (v k(s)) = a k + v^2 dk/ds.
+            w_dot: m.a * p.curvature + m.v * m.v * k_ds,
+            steering: (self.wheelbase * p.curvature).atan(),
+        }
+    }
+
+    /// Fills `out[i]` with the sample at `t0 + i * dt` (s) and returns how many it wrote (all
+    /// of `out`). Never allocates.
+    pub fn sample_into(&self, t0: S, dt: S, out: &mut [RefSample<S>]) -> usize {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.sample(t0 + S::from_index(i) * dt);
+        }
+        out.len()
     }
 }
 
@@ -197,90 +405,52 @@ mod owned {
             }
         }
 
-        /// The segment running at time `t` (clamped into the trajectory), by binary search.
+        /// The borrowed view every sampling query runs on (one code path for the owned, the
+        /// fixed-capacity and the flash forms).
+        #[inline]
+        pub fn view(&self) -> TrajectoryRef<'_, S> {
+            TrajectoryRef::from_raw_parts(
+                self.path.segments(),
+                &self.segments,
+                &self.t_starts,
+                &self.buckets,
+                self.bucket_rate,
+                self.duration,
+                self.wheelbase,
+            )
+        }
+
+        /// Buckets per second of the time-bucket table, 1/s.
+        pub fn bucket_rate(&self) -> S {
+            self.bucket_rate
+        }
+
+        /// The segment running at time `t` (clamped into the trajectory).
         pub fn segment_at(&self, t: S) -> usize {
-            // The bucket holding t names the segment running at its start; a bucket is at
-            // most half a segment long, so the segment at t is that one or the next.
-            let ts = &self.t_starts;
-            if ts.is_empty() {
-                return 0;
-            }
-            if self.buckets.is_empty() {
-                // No bucket table (more segments than u16 counts): binary search.
-                return ts.partition_point(|&s| s <= t).saturating_sub(1);
-            }
-            let x = (t * self.bucket_rate).to_f64();
-            let b = if x > 0.0 {
-                (x as usize).min(self.buckets.len() - 1)
-            } else {
-                0
-            };
-            let mut k = usize::from(self.buckets[b]);
-            while k + 1 < ts.len() && ts[k + 1] <= t {
-                k += 1;
-            }
-            k
+            self.view().segment_at(t)
         }
 
         /// Arc length, speed, acceleration and jerk at time `t`, s (clamped: at rest before
         /// the start and after the end). The arc length is global.
         pub fn motion(&self, t: S) -> Motion<S> {
-            let k = self.segment_at(t);
-            let (m, _) = self.local(k, t);
-            Motion {
-                s: self.path.segments()[k].s_start + m.s,
-                ..m
-            }
-        }
-
-        fn local(&self, k: usize, t: S) -> (Motion<S>, &QuinticSegment<S>) {
-            let seg = &self.segments[k];
-            let mut m = seg.profile.at(t - seg.t_start);
-            let curve = &self.path.segments()[k].curve;
-            m.s = m.s.clamp(S::zero(), curve.length());
-            let inside = t > S::zero() && t < self.duration;
-            if !inside {
-                // Outside the trajectory (or exactly at its ends) the vehicle is at rest.
-                m.v = S::zero();
-                m.a = S::zero();
-                m.jerk = S::zero();
-            }
-            (m, curve)
+            self.view().motion(t)
         }
 
         /// The reference signals at time `t`, s. Before the start and after the end the
         /// reference stands at the first or last pose, at rest. Never allocates.
         pub fn sample(&self, t: S) -> RefSample<S> {
-            if self.segments.is_empty() {
-                return RefSample::default();
-            }
-            let k = self.segment_at(t);
-            let (m, curve) = self.local(k, t);
-            let u = curve.u_at_arc_length_approx(m.s);
-            let p = curve.eval(u);
-            let k_ds = p.dcurvature_ds;
-            RefSample {
-                t,
-                s: self.path.segments()[k].s_start + m.s,
-                pose: Pose::new(p.x, p.y, p.theta),
-                v: m.v,
-                w: m.v * p.curvature,
-                curvature: p.curvature,
-                accel_long: m.a,
-                accel_lat: p.curvature * m.v * m.v,
-                // d/dt (v k(s)) = a k + v^2 dk/ds.
-                w_dot: m.a * p.curvature + m.v * m.v * k_ds,
-                steering: (self.wheelbase * p.curvature).atan(),
-            }
+            self.view().sample(t)
         }
 
         /// Fills `out[i]` with the sample at `t0 + i * dt` (s) and returns how many it wrote
         /// (all of `out`). Never allocates.
         pub fn sample_into(&self, t0: S, dt: S, out: &mut [RefSample<S>]) -> usize {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = self.sample(t0 + S::from_f64(i as f64) * dt);
-            }
-            out.len()
+            self.view().sample_into(t0, dt, out)
+        }
+
+        /// A closest-point tracker on the path, starting at its start.
+        pub fn tracker(&self) -> ClosestPointTracker<'_, S> {
+            self.view().tracker()
         }
 
         /// Samples at 0, dt, 2 dt, ... up to and including t_fin (the last one at t_fin
@@ -380,7 +550,7 @@ mod owned {
             let t = if self.next == self.last {
                 self.traj.duration
             } else {
-                S::from_f64(self.next as f64) * self.dt
+                S::from_index(self.next) * self.dt
             };
             self.next += 1;
             Some(self.traj.sample(t))

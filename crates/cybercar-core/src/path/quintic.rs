@@ -110,6 +110,63 @@ fn hermite5<S: Real>(p0: S, v0: S, a0: S, p1: S, v1: S, a1: S) -> [S; 6] {
     ]
 }
 
+impl<S> QuinticSegment<S> {
+    /// A segment from its raw parts, as [`QuinticSegment::new`] computed them (a `const fn`:
+    /// generated source builds segments in a `static`). No consistency is checked; the
+    /// evaluation methods never panic whatever the numbers.
+    ///
+    /// - `cx`, `cy`: polynomial coefficients of x(u) and y(u), lowest degree first, m;
+    /// - `knot_s`: arc length from u = 0 to u = i / [`ARC_PANELS`], m;
+    /// - `knot_du_ds`: du/ds at those knots, 1/m;
+    /// - `grid_u`: u at arc length i * length / [`ARC_PANELS`];
+    /// - `grid_du_ds`: du/ds at those points, 1/m;
+    /// - `grid_step`: arc length between grid points, m, and its inverse, 1/m.
+    pub const fn from_raw_parts(
+        cx: [S; 6],
+        cy: [S; 6],
+        knot_s: [S; ARC_PANELS + 1],
+        knot_du_ds: [S; ARC_PANELS + 1],
+        grid_u: [S; ARC_PANELS + 1],
+        grid_du_ds: [S; ARC_PANELS + 1],
+        grid_step: (S, S),
+    ) -> Self {
+        QuinticSegment {
+            cx,
+            cy,
+            knot_s,
+            knot_du_ds,
+            grid_u,
+            grid_du_ds,
+            grid_step,
+        }
+    }
+
+    /// Arc length at the knots u = i / [`ARC_PANELS`], m.
+    pub const fn knot_s(&self) -> &[S; ARC_PANELS + 1] {
+        &self.knot_s
+    }
+
+    /// du/ds at the knots, 1/m.
+    pub const fn knot_du_ds(&self) -> &[S; ARC_PANELS + 1] {
+        &self.knot_du_ds
+    }
+
+    /// u at arc length i * length / [`ARC_PANELS`] (the equal-arc-length grid).
+    pub const fn grid_u(&self) -> &[S; ARC_PANELS + 1] {
+        &self.grid_u
+    }
+
+    /// du/ds at the grid points, 1/m.
+    pub const fn grid_du_ds(&self) -> &[S; ARC_PANELS + 1] {
+        &self.grid_du_ds
+    }
+
+    /// Arc length between grid points, m, and its inverse, 1/m.
+    pub const fn grid_step(&self) -> &(S, S) {
+        &self.grid_step
+    }
+}
+
 impl<S: Real> QuinticSegment<S> {
     /// The segment from `start` (curvature `k0`, 1/m) to `end` (curvature `k1`) with the given
     /// eta parameters: dp/du(0) = eta1 t0, d2p/du2(0) = eta3 t0 + eta1^2 k0 n0 and likewise at
@@ -197,6 +254,15 @@ impl<S: Real> QuinticSegment<S> {
         (dx, dy)
     }
 
+    /// dp/du and d2p/du2 at u, m: ((x', y'), (x'', y'')) (what Newton's iteration of the
+    /// closest-point tracker needs).
+    #[inline]
+    pub fn first_second(&self, u: S) -> ((S, S), (S, S)) {
+        let (dx, ddx, _) = derivs(&self.cx, u);
+        let (dy, ddy, _) = derivs(&self.cy, u);
+        ((dx, dy), (ddx, ddy))
+    }
+
     /// ds/du = |dp/du| at u, m.
     #[inline]
     pub fn speed(&self, u: S) -> S {
@@ -273,7 +339,7 @@ impl<S: Real> QuinticSegment<S> {
         let u = u.clamp(S::zero(), S::one());
         let scaled = u * S::from_f64(ARC_PANELS as f64);
         let i = knot_index(scaled);
-        let ui = S::from_f64(i as f64) / S::from_f64(ARC_PANELS as f64);
+        let ui = S::from_index(i) / S::from_f64(ARC_PANELS as f64);
         self.knot_s[i] + gauss_legendre(ui, u, |v| self.speed(v))
     }
 
@@ -286,7 +352,7 @@ impl<S: Real> QuinticSegment<S> {
         let s = s.clamp(S::zero(), self.length());
         let i = self.panel_of(s);
         let n = S::from_f64(ARC_PANELS as f64);
-        let (mut lo, mut hi) = (S::from_f64(i as f64) / n, S::from_f64((i + 1) as f64) / n);
+        let (mut lo, mut hi) = (S::from_index(i) / n, S::from_index(i + 1) / n);
         let (s_lo, s_hi) = (self.knot_s[i], self.knot_s[i + 1]);
         let mut u = hermite_guess(
             lo,
@@ -332,15 +398,8 @@ impl<S: Real> QuinticSegment<S> {
     pub fn u_at_arc_length_approx(&self, s: S) -> S {
         let (h, inv_h) = self.grid_step;
         let x = (s * inv_h).clamp(S::zero(), S::from_f64(ARC_PANELS as f64));
-        let xf = x.to_f64();
-        let i = if xf >= (ARC_PANELS - 1) as f64 {
-            ARC_PANELS - 1
-        } else if xf > 0.0 {
-            xf as usize
-        } else {
-            0
-        };
-        let t = x - S::from_f64(i as f64);
+        let i = x.floor_index(ARC_PANELS - 1);
+        let t = x - S::from_index(i);
         hermite(
             self.grid_u[i],
             self.grid_u[i + 1],
@@ -459,14 +518,7 @@ impl<S: Real> QuinticSegment<S> {
 /// Index of the panel containing `scaled` = u * ARC_PANELS, in 0..ARC_PANELS.
 #[inline]
 fn knot_index<S: Real>(scaled: S) -> usize {
-    let v = scaled.to_f64();
-    if v >= (ARC_PANELS - 1) as f64 {
-        ARC_PANELS - 1
-    } else if v > 0.0 {
-        v as usize
-    } else {
-        0
-    }
+    scaled.floor_index(ARC_PANELS - 1)
 }
 
 /// Cubic Hermite interpolation of u on a panel [u0, u1] of arc-length width `h` from du/ds

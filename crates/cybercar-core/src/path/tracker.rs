@@ -135,7 +135,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         for _ in 0..NEWTON_ITERS {
             let c = &self.segments[seg].curve;
             let (px, py) = c.position(u);
-            let ((dx, dy), (ddx, ddy)) = first_second(c, u);
+            let ((dx, dy), (ddx, ddy)) = c.first_second(u);
             let (ex, ey) = (px - x, py - y);
             let g = ex * dx + ey * dy;
             let sq = dx * dx + dy * dy;
@@ -207,30 +207,13 @@ fn coarse<S: Real>(c: &super::QuinticSegment<S>, x: S, y: S) -> (S, S) {
     let n = S::from_f64(COARSE as f64);
     let mut best = (S::zero(), dist2(c.position(S::zero()), x, y));
     for i in 1..=COARSE {
-        let u = S::from_f64(i as f64) / n;
+        let u = S::from_index(i) / n;
         let d = dist2(c.position(u), x, y);
         if d < best.1 {
             best = (u, d);
         }
     }
     best
-}
-
-/// dp/du and d2p/du2 at u.
-#[inline]
-fn first_second<S: Real>(c: &super::QuinticSegment<S>, u: S) -> ((S, S), (S, S)) {
-    let (cx, cy) = c.coefficients();
-    let d = |k: &[S; 6]| {
-        let f = S::from_f64;
-        let d1 = (((f(5.0) * k[5] * u + f(4.0) * k[4]) * u + f(3.0) * k[3]) * u + f(2.0) * k[2])
-            * u
-            + k[1];
-        let d2 = ((f(20.0) * k[5] * u + f(12.0) * k[4]) * u + f(6.0) * k[3]) * u + f(2.0) * k[2];
-        (d1, d2)
-    };
-    let (dx, ddx) = d(&cx);
-    let (dy, ddy) = d(&cy);
-    ((dx, dy), (ddx, ddy))
 }
 
 #[cfg(all(test, feature = "alloc"))]
