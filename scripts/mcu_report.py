@@ -545,6 +545,7 @@ class Scenario:
 
     samples: List[dict]
     closest: Callable[[float, float], dict]
+    duration: float = 0.0
 
 
 def solea(n: int, seed: int = SEED) -> Scenario:
@@ -571,7 +572,7 @@ def solea(n: int, seed: int = SEED) -> Scenario:
         p = traj.closest_point(x, y)
         return {"x": p.x, "y": p.y, "theta": p.theta, "curvature": p.curvature, "s": p.s}
 
-    return Scenario(samples, closest)
+    return Scenario(samples, closest, duration)
 
 
 def wrap(a: float) -> float:
@@ -666,12 +667,25 @@ def gen_switching(sc: Scenario, rng: random.Random) -> List[dict]:
     return out
 
 
+def gen_time(sc: Scenario, rng: random.Random) -> List[dict]:
+    # The sample times themselves (the flash trajectory is the same plan, built by mcu/build.rs),
+    # one in twenty moved past an end (before the start, after t_fin: the clamped branches).
+    out = []
+    for r in sc.samples:
+        t = r["t"]
+        if rng.random() < 0.05:
+            t = rng.choice([-rng.uniform(0.0, 1.0), sc.duration + rng.uniform(0.0, 1.0)])
+        out.append({"t": t})
+    return out
+
+
 GENERATORS: Dict[str, Callable[[Scenario, random.Random], List[dict]]] = {
     "car": gen_car,
     "path": lambda sc, rng: gen_path(sc, rng, 0.0),
     "path_look_ahead": lambda sc, rng: gen_path(sc, rng, LOOK_AHEAD),
     "cmsmc": gen_cmsmc,
     "switching": gen_switching,
+    "time": gen_time,
 }
 
 

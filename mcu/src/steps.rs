@@ -121,6 +121,61 @@ wire_struct!(
     } + flags
 );
 
+wire_struct!(
+    /// A trajectory sample's time, s.
+    SampleIn { t }
+);
+
+wire_struct!(
+    /// `RefSample`, field by field (units there).
+    SampleOut {
+        t, s, x, y, theta, v, w, curvature, accel_long, accel_lat, w_dot, steering,
+    } + flags
+);
+
+/// The "controller" of a step that has none (the trajectory lives in flash): one byte, so that
+/// its reference is an ordinary pointer on both sides.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoCtrl {
+    _unused: u8,
+}
+
+/// A scalar with a trajectory in flash.
+pub trait Flash: Wire {
+    /// The Solea trajectory in this scalar.
+    fn trajectory() -> &'static cybercar_core::trajectory::TrajectoryRef<'static, Self>;
+}
+
+impl Flash for f32 {
+    #[inline(always)]
+    fn trajectory() -> &'static cybercar_core::trajectory::TrajectoryRef<'static, f32> {
+        &crate::solea::TRAJECTORY
+    }
+}
+
+/// `TrajectoryRef<S>::sample` at `t`.
+#[inline(always)]
+pub fn trajectory_sample<S: Flash>(_: &mut NoCtrl, i: &SampleIn<S::W>, o: &mut SampleOut<S::W>) {
+    let r = S::trajectory().sample(S::from_wire(i.t));
+    let t = S::to_wire;
+    *o = SampleOut {
+        t: t(r.t),
+        s: t(r.s),
+        x: t(r.pose.x),
+        y: t(r.pose.y),
+        theta: t(r.pose.theta),
+        v: t(r.v),
+        w: t(r.w),
+        curvature: t(r.curvature),
+        accel_long: t(r.accel_long),
+        accel_lat: t(r.accel_lat),
+        w_dot: t(r.w_dot),
+        steering: t(r.steering),
+        flags: 0,
+    };
+}
+
 /// One row of the step table.
 #[derive(Clone, Copy, Debug)]
 pub struct StepInfo {
@@ -348,7 +403,7 @@ macro_rules! step {
             pub type Out = $output<<$scalar as Wire>::W>;
             /// Builds the controller from its configuration (validated in f64, converted once).
             pub fn init() -> Result<Ctrl, ConfigError> {
-                <$ctrl>::new(&$config)
+                $config
             }
             /// Runs the step.
             #[inline(always)]
@@ -370,34 +425,38 @@ macro_rules! step {
 }
 
 step!(/// `TrackingSmc<f32>`.
-    tracking_f32, f32, "car", TrackingSmc<f32> = configs::tracking(),
+    tracking_f32, f32, "car", TrackingSmc<f32> = <TrackingSmc<f32>>::new(&configs::tracking()),
     CarIn, TrackingOut, tracking);
 step!(/// `TrackingSmc<Fix>`.
-    tracking_fix, Fix, "car", TrackingSmc<Fix> = configs::tracking(),
+    tracking_fix, Fix, "car", TrackingSmc<Fix> = <TrackingSmc<Fix>>::new(&configs::tracking()),
     CarIn, TrackingOut, tracking);
 step!(/// `PathFollowingSmc<f32>`, Eq. 34.
-    path_following_eq34_f32, f32, "path", PathFollowingSmc<f32> = configs::path_eq34(),
+    path_following_eq34_f32, f32, "path", PathFollowingSmc<f32> = <PathFollowingSmc<f32>>::new(&configs::path_eq34()),
     PathIn, PathOut, path_following);
 step!(/// `PathFollowingSmc<f32>`, Eq. 35.
-    path_following_eq35_f32, f32, "path_look_ahead", PathFollowingSmc<f32> = configs::path_eq35(),
+    path_following_eq35_f32, f32, "path_look_ahead", PathFollowingSmc<f32> = <PathFollowingSmc<f32>>::new(&configs::path_eq35()),
     PathIn, PathOut, path_following);
 step!(/// `PathFollowingSmc<Fix>`, Eq. 34.
-    path_following_eq34_fix, Fix, "path", PathFollowingSmc<Fix> = configs::path_eq34(),
+    path_following_eq34_fix, Fix, "path", PathFollowingSmc<Fix> = <PathFollowingSmc<Fix>>::new(&configs::path_eq34()),
     PathIn, PathOut, path_following);
 step!(/// `PathFollowingSmc<Fix>`, Eq. 35.
-    path_following_eq35_fix, Fix, "path_look_ahead", PathFollowingSmc<Fix> = configs::path_eq35(),
+    path_following_eq35_fix, Fix, "path_look_ahead", PathFollowingSmc<Fix> = <PathFollowingSmc<Fix>>::new(&configs::path_eq35()),
     PathIn, PathOut, path_following);
 step!(/// `PolarSmc<f32>`.
-    polar_f32, f32, "car", PolarSmc<f32> = configs::polar(), CarIn, PolarOut, polar);
+    polar_f32, f32, "car", PolarSmc<f32> = <PolarSmc<f32>>::new(&configs::polar()), CarIn, PolarOut, polar);
 step!(/// `PolarSmc<Fix>`.
-    polar_fix, Fix, "car", PolarSmc<Fix> = configs::polar(), CarIn, PolarOut, polar);
+    polar_fix, Fix, "car", PolarSmc<Fix> = <PolarSmc<Fix>>::new(&configs::polar()), CarIn, PolarOut, polar);
 step!(/// `Cmsmc<f32, 2, 3>`.
-    cmsmc_f32, f32, "cmsmc", Cmsmc<f32, 2, 3> = configs::agv(), CmsmcIn, CmsmcOut, cmsmc);
+    cmsmc_f32, f32, "cmsmc", Cmsmc<f32, 2, 3> = <Cmsmc<f32, 2, 3>>::new(&configs::agv()), CmsmcIn, CmsmcOut, cmsmc);
 step!(/// `Cmsmc<Fix, 2, 3>`.
-    cmsmc_fix, Fix, "cmsmc", Cmsmc<Fix, 2, 3> = configs::agv(), CmsmcIn, CmsmcOut, cmsmc);
+    cmsmc_fix, Fix, "cmsmc", Cmsmc<Fix, 2, 3> = <Cmsmc<Fix, 2, 3>>::new(&configs::agv()), CmsmcIn, CmsmcOut, cmsmc);
 step!(/// `SwitchingSmc<f32, 2, 3>`.
-    switching_f32, f32, "switching", SwitchingSmc<f32, 2, 3> = configs::agv(),
+    switching_f32, f32, "switching", SwitchingSmc<f32, 2, 3> = <SwitchingSmc<f32, 2, 3>>::new(&configs::agv()),
     SwitchingIn, CmsmcOut, switching);
+
+step!(/// `TrajectoryRef<f32>::sample` of the Solea trajectory in flash (the no-alloc form).
+    trajectory_sample_f32, f32, "time", NoCtrl = Ok(NoCtrl::default()),
+    SampleIn, SampleOut, trajectory_sample);
 
 /// Every step, in report order.
 pub const STEPS: &[StepInfo] = &[
@@ -412,6 +471,7 @@ pub const STEPS: &[StepInfo] = &[
     cmsmc_f32::INFO,
     cmsmc_fix::INFO,
     switching_f32::INFO,
+    trajectory_sample_f32::INFO,
 ];
 
 #[cfg(test)]
@@ -455,6 +515,29 @@ mod tests {
             core::mem::size_of::<cmsmc_f32::Out>(),
             4 * n(cmsmc_f32::INFO.outputs) + 4
         );
+    }
+
+    #[test]
+    fn flash_trajectory_samples_like_the_planned_one() {
+        use cybercar_core::example::SOLEA_NUNES_2006;
+        use cybercar_core::planner::{plan, PlannerConfig};
+        let traj = plan(&SOLEA_NUNES_2006, &PlannerConfig::default())
+            .expect("Solea plans")
+            .cast::<f32>();
+        assert_eq!(crate::solea::TRAJECTORY.duration(), traj.duration());
+        let mut ctrl = trajectory_sample_f32::init().expect("no configuration");
+        for k in 0..=200 {
+            // Across the whole duration and past both ends, bit for bit.
+            let t = traj.duration() * (k as f32 / 190.0) - 1.0;
+            let mut out = trajectory_sample_f32::Out::default();
+            trajectory_sample_f32::run(&mut ctrl, &SampleIn { t }, &mut out);
+            let r = traj.sample(t);
+            assert_eq!(
+                [out.s, out.x, out.y, out.theta, out.v, out.w, out.curvature, out.steering],
+                [r.s, r.pose.x, r.pose.y, r.pose.theta, r.v, r.w, r.curvature, r.steering],
+                "t = {t}"
+            );
+        }
     }
 
     #[test]

@@ -25,6 +25,7 @@ export_all!(
     cmsmc_f32,
     cmsmc_fix,
     switching_f32,
+    trajectory_sample_f32,
 );
 
 /// The step table, one line per step:
