@@ -22,6 +22,7 @@ thumbv7em-none-eabihf target (`rustup target add thumbv7em-none-eabihf`). Honour
 from __future__ import annotations
 
 import argparse
+import collections
 import ctypes
 import json
 import math
@@ -384,8 +385,16 @@ def demangle_parts(symbol: str) -> List[str]:
     return parts or [symbol]
 
 
+_LEGACY_ESCAPES = {"$LT$": "<", "$GT$": ">", "$u20$": " ", "$RF$": "&", "$BP$": "*", "$C$": ",", "$u7b$": "{", "$u7d$": "}", "$u5b$": "[", "$u5d$": "]"}
+
+
 def readable(symbol: str) -> str:
-    return "::".join(demangle_parts(symbol))
+    name = "::".join(demangle_parts(symbol))
+    if symbol.startswith("_ZN"):
+        for k, v in _LEGACY_ESCAPES.items():
+            name = name.replace(k, v)
+        name = name.replace("..", "::")
+    return name
 
 
 @dataclass
@@ -396,6 +405,13 @@ class ElfInfo:
     segments: List[Tuple[int, bytes, int]]  # (vaddr, file bytes, memsz)
     symbols: Dict[str, int]  # readable name -> address
     ram_end: int
+    functions: List[Tuple[int, int, str]] = field(default_factory=list)  # (address, size, name)
+
+    def function_at(self, address: int) -> str:
+        for start, size, name in self.functions:
+            if start <= address < start + max(size, 2):
+                return name
+        return f"{address:#x}"
 
     @property
     def soft_f64(self) -> List[str]:
@@ -429,9 +445,12 @@ def read_elf(path: Path) -> ElfInfo:
             if sec["sh_flags"] & 0x2 and RAM_BASE <= sec["sh_addr"] < RAM_BASE + RAM_SIZE:
                 ram_end = max(ram_end, sec["sh_addr"] + sec["sh_size"])
         symbols: Dict[str, int] = {}
+        functions: List[Tuple[int, int, str]] = []
         for sec in elf.iter_sections():
             if isinstance(sec, SymbolTableSection):
                 for sym in sec.iter_symbols():
+                    if sym.name and sym["st_info"]["type"] == "STT_FUNC":
+                        functions.append((sym["st_value"] & ~1, sym["st_size"], readable(sym.name)))
                     if sym.name and sym["st_info"]["type"] in ("STT_FUNC", "STT_OBJECT", "STT_NOTYPE"):
                         if not sym.name.startswith("$"):
                             symbols[readable(sym.name)] = sym["st_value"]
@@ -442,6 +461,7 @@ def read_elf(path: Path) -> ElfInfo:
             segments=segments,
             symbols=symbols,
             ram_end=ram_end,
+            functions=sorted(functions),
         )
 
 
@@ -507,6 +527,26 @@ class Emulator:
         self.count += n
         if self.count > MAX_INSTRUCTIONS:
             uc.emu_stop()
+
+    def profile(self, inputs: Sequence[ctypes.Structure]) -> Dict[str, float]:
+        """Mean instructions per call by function (the function holding each executed block)."""
+        from unicorn import UC_HOOK_BLOCK
+
+        per: Dict[str, int] = collections.Counter()
+
+        def on_block(uc, address, size, user_data):
+            n = self._block_cache.get((address, size))
+            if n is None:
+                n = _thumb_instructions(bytes(uc.mem_read(address, size)))
+            per[self.elf.function_at(address)] += n
+
+        h = self.uc.hook_add(UC_HOOK_BLOCK, on_block)
+        try:
+            for inp in inputs:
+                self.call(inp)
+        finally:
+            self.uc.hook_del(h)
+        return {k: v / max(1, len(inputs)) for k, v in per.items()}
 
     def call(self, inp: ctypes.Structure) -> Tuple[bytes, int]:
         """The step on one input: (output bytes, instructions executed)."""
@@ -813,7 +853,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--json", action="store_true", help="print the report as JSON")
     ap.add_argument("--inputs", type=int, default=DEFAULT_INPUTS, help="inputs per step")
     ap.add_argument("--no-build", action="store_true", help="use the existing build")
+    ap.add_argument("--profile", metavar="STEP", help="mean instructions per call by function")
     args = ap.parse_args(argv)
+    if args.profile:
+        if not args.no_build:
+            build()
+        host = Host(host_lib_path())
+        step = host.steps[args.profile]
+        emu = Emulator(read_elf(elf_path(step.name)), step, host.controller(step))
+        per = emu.profile(make_inputs(step, solea(args.inputs)))
+        total = sum(per.values())
+        for name, n in sorted(per.items(), key=lambda kv: -kv[1]):
+            print(f"{n:10.1f}  {100 * n / total:5.1f} %  {name}")
+        print(f"{total:10.1f}  total per call ({args.inputs} inputs)")
+        return 0
     results, _ = measure(args.inputs, do_build=not args.no_build)
     if args.json:
         print(json.dumps(report(results), indent=2))

@@ -533,8 +533,26 @@ mod tests {
             trajectory_sample_f32::run(&mut ctrl, &SampleIn { t }, &mut out);
             let r = traj.sample(t);
             assert_eq!(
-                [out.s, out.x, out.y, out.theta, out.v, out.w, out.curvature, out.steering],
-                [r.s, r.pose.x, r.pose.y, r.pose.theta, r.v, r.w, r.curvature, r.steering],
+                [
+                    out.s,
+                    out.x,
+                    out.y,
+                    out.theta,
+                    out.v,
+                    out.w,
+                    out.curvature,
+                    out.steering
+                ],
+                [
+                    r.s,
+                    r.pose.x,
+                    r.pose.y,
+                    r.pose.theta,
+                    r.v,
+                    r.w,
+                    r.curvature,
+                    r.steering
+                ],
                 "t = {t}"
             );
         }
