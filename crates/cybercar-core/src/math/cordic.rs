@@ -9,12 +9,15 @@
 //! Errors against `f64` on the exact value of the argument (asserted in the tests of
 //! `crate::scalar`), with 1 LSB = 2^-32 = 2.3e-10:
 //!
-//! | function | range | max error |
+//! | function | range | budget (measured) |
 //! |---|---|---|
-//! | [`sin_cos`] | every Q31.32 angle, \|x\| <= pi: | 2 LSB (4.7e-10) absolute, plus 2^-61 (k 2 pi) beyond |
-//! | [`atan2`] | every pair of Q31.32 numbers | 2 LSB absolute |
-//! | [`sqrt`] | every non-negative Q31.32 number | 0.5 LSB (rounded to nearest) |
-//! | [`round`], [`floor`] | every Q31.32 number | exact (saturating at the range's ends) |
+//! | [`sin_cos`] | every Q31.32 angle | 2 LSB = 4.7e-10 absolute (0.62 LSB) |
+//! | [`atan2`] (and atan = atan2(v, 1)) | every pair of Q31.32 numbers | 2 LSB absolute (0.99 LSB) |
+//! | [`sqrt`] | every non-negative Q31.32 number | 0.5 LSB: rounded to nearest (exact) |
+//! | [`mul`], [`div`] | every pair | bit-identical to `fixed`'s saturating ops |
+//! | [`round`], [`floor`] | every Q31.32 number | exact (saturating at the top) |
+//!
+//! `tan` is sin / cos (one CORDIC run and one [`div`]): 2 LSB (1/\|cos\| + \|sin\|/cos^2) + 1 LSB.
 
 /// Fraction bits of the Q31.32 format.
 pub const FRAC: u32 = 32;
@@ -100,12 +103,12 @@ const fn isqrt_u128(v: u128) -> u128 {
     x
 }
 
-/// The rotation gain's inverse, prod_{i<N} 1/sqrt(1 + 2^-2i), in Q60.
-const fn gain_q60() -> i64 {
+/// The rotation gain's inverse over n steps, prod_{i<n} 1/sqrt(1 + 2^-2i), in Q60.
+const fn gain_q60(n: usize) -> i64 {
     // P = prod (1 + 2^-2i) in Q124 (P < 2.7, so it fits).
     let mut p = Q124_ONE;
     let mut i = 0;
-    while i < N {
+    while i < n {
         p += p >> (2 * i);
         i += 1;
     }
@@ -116,8 +119,11 @@ const fn gain_q60() -> i64 {
 
 /// atan(2^-i) in Q60, i < N (compile time).
 pub const ATAN_TABLE: [i64; N] = atan_table();
-/// CORDIC's inverse gain in Q60 (compile time), 0.607252935...
-pub const GAIN: i64 = gain_q60();
+/// Rotation steps of [`sin_cos`] before its first-order finish: the residual angle is then below
+/// atan(2^-17), whose dropped second-order terms (z^2 / 2) are below 2^-35 (0.13 LSB).
+const N_ROT: usize = 18;
+/// CORDIC's inverse gain over the N_ROT rotation steps, in Q60 (compile time), 0.607252935...
+pub const GAIN: i64 = gain_q60(N_ROT);
 
 /// pi, pi/2 and 2 pi in Q60 (from the table: atan(1) = pi/4).
 const PI_Q60: i64 = ATAN_TABLE[0] * 4;
@@ -135,7 +141,7 @@ const fn q60_to_q32(v: i64) -> i64 {
 pub fn sin_cos(angle: i64) -> (i64, i64) {
     // Reduce to [-pi, pi] in Q60. Inside it the shift is exact; beyond, the multiple of 2 pi is
     // taken in i128 with 2 pi to 2^-60 (k < 2^29, so the reduction adds below 2^-31 LSB).
-    let mut z = if angle <= PI && angle >= -PI {
+    let mut z = if (-PI..=PI).contains(&angle) {
         angle << (W - FRAC)
     } else {
         let a = (angle as i128) << (W - FRAC);
@@ -154,7 +160,7 @@ pub fn sin_cos(angle: i64) -> (i64, i64) {
     let mut x = GAIN;
     let mut y = 0i64;
     let mut i = 0;
-    while i < N {
+    while i < N_ROT {
         let dx = y >> i;
         let dy = x >> i;
         if z >= 0 {
@@ -168,6 +174,11 @@ pub fn sin_cos(angle: i64) -> (i64, i64) {
         }
         i += 1;
     }
+    // The rest of the rotation, |z| < 2^-17, to first order: (x, y) += z (-y, x), with
+    // 64 x 64-bit products (no division, no loop).
+    let xz = ((x as i128 * z as i128) >> W) as i64;
+    let yz = ((y as i128 * z as i128) >> W) as i64;
+    let (x, y) = (x - yz, y + xz);
     let (s, c) = (q60_to_q32(y), q60_to_q32(x));
     if negate {
         (-s, -c)
@@ -257,18 +268,376 @@ pub fn sqrt(v: i64) -> i64 {
     root as i64
 }
 
+/// Q31.32 product a b (bits in, bits out), rounded toward minus infinity and saturating on
+/// overflow (as `fixed`'s `saturating_mul`, bit for bit).
+///
+/// Four 32 x 32 -> 64-bit products of the magnitudes (`umull` on a Cortex-M4) instead of the
+/// sign-extended 128 x 128-bit multiplication a generic `i128` product lowers to (~70
+/// instructions there, ~25 here).
+#[inline]
+pub fn mul(a: i64, b: i64) -> i64 {
+    let neg = (a < 0) != (b < 0);
+    let (x, y) = (a.unsigned_abs(), b.unsigned_abs());
+    let (x0, x1) = (x & 0xffff_ffff, x >> 32);
+    let (y0, y1) = (y & 0xffff_ffff, y >> 32);
+    let p00 = x0 * y0;
+    let p01 = x0 * y1;
+    let p10 = x1 * y0;
+    let p11 = x1 * y1;
+    // |a b| >> 32 = p11 2^32 + p01 + p10 + (p00 >> 32); p11 >= 2^32 already overflows.
+    let saturated = if neg { i64::MIN } else { i64::MAX };
+    if p11 >> 32 != 0 {
+        return saturated;
+    }
+    let (m, c1) = (p11 << 32).overflowing_add(p01);
+    let (m, c2) = m.overflowing_add(p10);
+    let (m, c3) = m.overflowing_add(p00 >> 32);
+    if c1 || c2 || c3 {
+        return saturated;
+    }
+    if neg {
+        // floor(-|p| / 2^32) = -ceil(|p| / 2^32): one more when the dropped bits are not 0.
+        let m = m as u128 + u128::from(p00 & 0xffff_ffff != 0);
+        if m > 1 << 63 {
+            i64::MIN
+        } else {
+            (m as i64).wrapping_neg()
+        }
+    } else if m > i64::MAX as u64 {
+        i64::MAX
+    } else {
+        m as i64
+    }
+}
+
+/// Q31.32 quotient a / b (bits in, bits out), truncated toward zero and saturating on overflow
+/// (as `fixed`'s `saturating_div`, bit for bit); b = 0 gives the largest value of a's sign and
+/// 0 / 0 gives 0.
+///
+/// A 96-by-64-bit division without `u128`: the integer part from one 64-bit division, then the
+/// 32 fraction bits in chunks of as many bits as the divisor leaves free (one chunk of 31 and one
+/// of 1 for a divisor near 1), each a 64-bit division. The generic `u128` division it replaces
+/// was a bit-serial loop of ~1,900 instructions on a Cortex-M4.
+#[inline]
+pub fn div(a: i64, b: i64) -> i64 {
+    let neg = (a < 0) != (b < 0);
+    let saturated = if neg { i64::MIN } else { i64::MAX };
+    if b == 0 {
+        return if a == 0 { 0 } else { saturated };
+    }
+    let n = a.unsigned_abs();
+    let d = b.unsigned_abs();
+    let int = n / d;
+    if int >= 1 << 31 {
+        return saturated;
+    }
+    let mut r = n % d;
+    let mut q = int << FRAC;
+    let free = d.leading_zeros();
+    if free == 0 {
+        // |b| = 2^63 (b = i64::MIN): a / b is |a| / 2^31 exactly, no remainder chunks needed.
+        q = n >> 31;
+    } else {
+        let mut left = FRAC;
+        while left > 0 {
+            let k = if free < left { free } else { left };
+            // r < d < 2^(64 - free), so r << k fits.
+            let t = r << k;
+            left -= k;
+            q += (t / d) << left;
+            r = t % d;
+        }
+    }
+    if neg {
+        if q > 1 << 63 {
+            i64::MIN
+        } else {
+            (q as i64).wrapping_neg()
+        }
+    } else if q > i64::MAX as u64 {
+        i64::MAX
+    } else {
+        q as i64
+    }
+}
+
 /// The largest integer not above v (Q31.32 bits in, bits out).
 #[inline]
 pub const fn floor(v: i64) -> i64 {
     v & !(ONE - 1)
 }
 
-/// The nearest integer, halves away from zero, saturating at the range's ends.
+/// The nearest integer, halves away from zero, saturating at the top of the range (where the
+/// nearest integer, 2^31, is not representable).
 #[inline]
 pub const fn round(v: i64) -> i64 {
-    if v >= 0 {
-        floor(v.saturating_add(ONE / 2))
+    let f = floor(v);
+    let d = v - f; // in [0, 1), exact
+    if d > ONE / 2 || (d == ONE / 2 && v >= 0) {
+        f.saturating_add(ONE)
     } else {
-        floor(v.saturating_neg().saturating_add(ONE / 2)).saturating_neg()
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LSB: f64 = 1.0 / 4_294_967_296.0;
+
+    fn val(bits: i64) -> f64 {
+        bits as f64 * LSB
+    }
+
+    fn bits(v: f64) -> i64 {
+        (v / LSB).round() as i64
+    }
+
+    fn sweep(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = i64> {
+        (0..=n).map(move |i| bits(lo + (hi - lo) * i as f64 / n as f64))
+    }
+
+    // Budget of sin_cos and atan2: the residual angle (atan2: after N = 34 steps, 2^-33 = 0.5
+    // LSB; sin_cos: the first-order finish's dropped z^2 / 2 < 2^-35), the output's rounding
+    // (0.5 LSB) and the Q60 shifts' truncation (34 * 2^-60, nil): 1 LSB, and 2 LSB leaves room
+    // for the table's rounding and the gain's. Measured: 0.62 LSB (sin_cos), 0.99 LSB (atan2).
+    const CORDIC_ABS: f64 = 2.0 * LSB;
+
+    #[test]
+    fn compile_time_tables_match_f64() {
+        for (i, &t) in ATAN_TABLE.iter().enumerate() {
+            let exact = (2f64.powi(-(i as i32))).atan();
+            // f64's own atan is good to 1 ulp (2^-53 relative); the table is rounded to 2^-61.
+            assert!(
+                (t as f64 / 2f64.powi(60) - exact).abs() <= exact * 3e-16 + 2f64.powi(-61),
+                "atan(2^-{i})"
+            );
+        }
+        let g: f64 = (0..N_ROT)
+            .map(|i| 1.0 / (1.0 + 4f64.powi(-(i as i32))).sqrt())
+            .product();
+        assert!((GAIN as f64 / 2f64.powi(60) - g).abs() <= 1e-15, "{g}");
+        assert_eq!(PI, bits(core::f64::consts::PI));
+        assert_eq!(FRAC_PI_2, bits(core::f64::consts::FRAC_PI_2));
+    }
+
+    #[test]
+    fn sin_cos_within_two_lsb() {
+        let mut worst = 0.0f64;
+        let far = [-2147483600.0, -1e6, -12345.678, 1000.0, 7e5, 2147483600.0]
+            .into_iter()
+            .map(bits);
+        for a in sweep(-7.0, 7.0, 400_000)
+            .chain(sweep(-1000.0, 1000.0, 100_000))
+            .chain(far)
+            .chain([
+                0,
+                1,
+                -1,
+                PI,
+                -PI,
+                PI + 1,
+                FRAC_PI_2,
+                -FRAC_PI_2,
+                i64::MAX,
+                i64::MIN,
+            ])
+        {
+            let (s, c) = sin_cos(a);
+            // The reference from the exact argument: f64 sin is accurate for these magnitudes
+            // to far below an LSB (its reduction is exact).
+            let x = a as f64 * LSB;
+            let (s64, c64) = (x.sin(), x.cos());
+            // The f64 argument itself is rounded to 53 bits for |x| > 2^21: that moves sin by
+            // up to ulp(x) / 2.
+            let arg_err = if x.abs() > 2f64.powi(20) {
+                x.abs() * 2f64.powi(-53)
+            } else {
+                0.0
+            };
+            let es = (val(s) - s64).abs().max((val(c) - c64).abs());
+            worst = worst.max(es - arg_err);
+            assert!(es <= CORDIC_ABS + arg_err, "sin_cos({x}): {es:e}");
+        }
+        println!("Fix sin_cos max error {:.2} LSB", worst / LSB);
+    }
+
+    #[test]
+    fn atan2_within_two_lsb() {
+        let mut worst = 0.0f64;
+        for r in [1e-6, 1e-3, 0.7, 1.0, 40.0, 1e4, 2e9] {
+            for th in (0..=20_000)
+                .map(|i| (i as f64 / 10_000.0 - 1.0) * 0.999_999 * core::f64::consts::PI)
+            {
+                let (y, x) = (bits(r * th.sin()), bits(r * th.cos()));
+                let a = atan2(y, x);
+                let e = (val(a) - (val(y)).atan2(val(x))).abs();
+                worst = worst.max(e);
+                assert!(e <= CORDIC_ABS, "atan2({}, {}): {e:e}", val(y), val(x));
+            }
+        }
+        println!("Fix atan2 max error {:.2} LSB", worst / LSB);
+        assert_eq!(atan2(0, 0), 0);
+        assert!((val(atan2(0, -ONE)) - core::f64::consts::PI).abs() <= CORDIC_ABS);
+        assert!((val(atan2(-1, -ONE)) + core::f64::consts::PI).abs() <= CORDIC_ABS);
+        for (y, x) in [
+            (i64::MAX, i64::MAX),
+            (i64::MIN, 1),
+            (1, i64::MIN),
+            (i64::MIN, i64::MIN),
+        ] {
+            let e = (val(atan2(y, x)) - val(y).atan2(val(x))).abs();
+            assert!(e <= CORDIC_ABS, "atan2 bits ({y}, {x}): {e:e}");
+        }
+        // atan(v) = atan2(v, 1) over the arguments the laws see (l w / v up to the range's end).
+        for v in sweep(-50.0, 50.0, 200_000).chain([i64::MAX, i64::MIN, 1, -1]) {
+            let e = (val(atan2(v, ONE)) - val(v).atan()).abs();
+            assert!(e <= CORDIC_ABS, "atan({}): {e:e}", val(v));
+        }
+    }
+
+    /// floor(sqrt(n)) for a u128 by a method other than the kernel's (binary search).
+    fn isqrt_ref(n: u128) -> u128 {
+        let (mut lo, mut hi) = (0u128, 1u128 << 64);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if mid * mid <= n {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    #[test]
+    fn sqrt_is_rounded_to_nearest_everywhere() {
+        let mut cases: Vec<i64> = (0..63).flat_map(|e| [1i64 << e, (1i64 << e) + 1]).collect();
+        cases.extend((1..200_000i64).map(|i| i * 46_116_860_184_273));
+        cases.extend([i64::MAX, i64::MAX - 1, ONE, 4 * ONE, 2 * ONE, 3]);
+        for v in cases {
+            let n = (v as u128) << 32;
+            let r = isqrt_ref(n);
+            // Nearest: round up when n >= (r + 1/2)^2 = r^2 + r + 1/4, i.e. n - r^2 > r.
+            let want = if n - r * r > r { r + 1 } else { r } as i64;
+            assert_eq!(sqrt(v), want, "sqrt bits {v}");
+        }
+        assert_eq!(sqrt(0), 0);
+        assert_eq!(sqrt(-5), 0);
+        assert_eq!(sqrt(4 * ONE), 2 * ONE);
+    }
+
+    #[test]
+    fn mul_is_fixeds_saturating_mul_bit_for_bit() {
+        use fixed::types::I32F32;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut cases: Vec<(i64, i64)> = Vec::new();
+        for _ in 0..200_000 {
+            let (x, y) = (next(), next());
+            let (sa, sb) = ((x % 64) as u32, (y % 64) as u32);
+            cases.push(((next() >> sa) as i64, (next() >> sb) as i64));
+        }
+        let edges = [
+            0,
+            1,
+            -1,
+            ONE,
+            -ONE,
+            ONE / 2,
+            i64::MAX,
+            i64::MIN,
+            i64::MIN + 1,
+            3,
+            -7,
+        ];
+        for &a in &edges {
+            for &b in &edges {
+                cases.push((a, b));
+            }
+        }
+        for (a, b) in cases {
+            let want = I32F32::from_bits(a)
+                .saturating_mul(I32F32::from_bits(b))
+                .to_bits();
+            assert_eq!(mul(a, b), want, "mul({a}, {b})");
+        }
+    }
+
+    #[test]
+    fn div_is_fixeds_saturating_div_bit_for_bit() {
+        use fixed::types::I32F32;
+        // A small deterministic generator (xorshift) over every magnitude of both operands.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut cases: Vec<(i64, i64)> = Vec::new();
+        for _ in 0..200_000 {
+            let (x, y) = (next(), next());
+            let (sa, sb) = ((x % 64) as u32, (y % 64) as u32);
+            cases.push(((next() >> sa) as i64, (next() >> sb) as i64));
+        }
+        let edges = [
+            0,
+            1,
+            -1,
+            ONE,
+            -ONE,
+            ONE / 2,
+            i64::MAX,
+            i64::MIN,
+            i64::MIN + 1,
+            3,
+            -7,
+        ];
+        for &a in &edges {
+            for &b in &edges {
+                cases.push((a, b));
+            }
+        }
+        for (a, b) in cases {
+            let got = div(a, b);
+            let want = if b == 0 {
+                match a.signum() {
+                    1 => i64::MAX,
+                    -1 => i64::MIN,
+                    _ => 0,
+                }
+            } else {
+                I32F32::from_bits(a)
+                    .saturating_div(I32F32::from_bits(b))
+                    .to_bits()
+            };
+            assert_eq!(got, want, "div({a}, {b})");
+        }
+    }
+
+    #[test]
+    fn round_and_floor_are_exact() {
+        for v in sweep(-1000.0, 1000.0, 100_000).chain([
+            ONE / 2,
+            -ONE / 2,
+            5 * ONE / 2,
+            -5 * ONE / 2,
+            1,
+            -1,
+        ]) {
+            assert_eq!(val(floor(v)), val(v).floor(), "floor {}", val(v));
+            assert_eq!(val(round(v)), val(v).round(), "round {}", val(v));
+        }
+        // Saturation at the ends instead of overflow.
+        assert_eq!(round(i64::MAX), i64::MAX);
+        assert_eq!(round(i64::MIN), i64::MIN);
+        assert_eq!(floor(i64::MIN), i64::MIN);
     }
 }
