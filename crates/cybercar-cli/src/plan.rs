@@ -5,11 +5,13 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use cybercar_core::example::SOLEA_NUNES_2006;
+use cybercar_core::export::{self, BlobScalar};
 use cybercar_core::planner::{plan, PlannerConfig};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory};
 use cybercar_core::Pose;
 use serde::Serialize;
 
+use crate::output::AtomicFile;
 use crate::waypoints;
 use crate::InputError;
 
@@ -18,6 +20,24 @@ use crate::InputError;
 pub enum Example {
     /// Fig. 2 of Solea & Nunes 2006 with its two label corrections (16 waypoints).
     Solea,
+}
+
+/// The file format of `--export`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// Rust source: a `static TRAJECTORY: TrajectoryRef<'static, S>` for a firmware's flash.
+    Rust,
+    /// The versioned little-endian blob with a CRC-32 (cybercar_core::export).
+    Bin,
+}
+
+/// The scalar of `--export`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportScalar {
+    /// Single precision (a Cortex-M4F's FPU).
+    F32,
+    /// Double precision.
+    F64,
 }
 
 /// Arguments of `cybercar plan`.
@@ -44,6 +64,16 @@ pub struct PlanArgs {
     /// Write the planner's figures (path, velocities, accelerations) as PNG files into DIR.
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
+    /// Write the planned trajectory for a firmware into FILE (written under a temporary name,
+    /// renamed when complete).
+    #[arg(long, value_name = "FILE")]
+    pub export: Option<PathBuf>,
+    /// Format of --export: Rust source or the binary blob.
+    #[arg(long, value_enum, default_value = "bin", requires = "export")]
+    pub format: ExportFormat,
+    /// Scalar of --export (the trajectory is planned in f64 and converted).
+    #[arg(long, value_enum, default_value = "f32", requires = "export")]
+    pub scalar: ExportScalar,
 }
 
 impl PlanArgs {
@@ -80,6 +110,57 @@ impl PlanArgs {
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         Ok((points, traj))
     }
+
+    /// The command line that regenerates the export (the Rust source's header): the
+    /// waypoint source and the options that change the numbers, never the output name.
+    fn export_command(&self) -> String {
+        let mut c = String::from("cybercar plan");
+        match (&self.waypoints, self.example) {
+            (Some(p), _) => c.push_str(&format!(" --waypoints {}", p.display())),
+            (None, _) => c.push_str(" --example solea"),
+        }
+        if let Some(l) = self.wheelbase {
+            c.push_str(&format!(" --wheelbase {l:?}"));
+        }
+        let scalar = match self.scalar {
+            ExportScalar::F32 => "f32",
+            ExportScalar::F64 => "f64",
+        };
+        c.push_str(&format!(" --export FILE --format rust --scalar {scalar}"));
+        c
+    }
+}
+
+/// The bytes `--export` writes for `traj` (planned in f64) in the asked format and scalar.
+pub fn export_bytes(args: &PlanArgs, traj: &Trajectory<f64>) -> Vec<u8> {
+    fn one<S: BlobScalar>(args: &PlanArgs, traj: &Trajectory<S>) -> Vec<u8> {
+        match args.format {
+            ExportFormat::Bin => export::encode(&traj.view()),
+            ExportFormat::Rust => {
+                let header = format!(
+                    "The trajectory `cybercar plan` planned, for a firmware ({} segments, {}).\n\
+                     Regenerate: {}",
+                    traj.segments().len(),
+                    S::NAME,
+                    args.export_command()
+                );
+                export::to_rust_source(&traj.view(), &header).into_bytes()
+            }
+        }
+    }
+    match args.scalar {
+        ExportScalar::F32 => one(args, &traj.cast::<f32>()),
+        ExportScalar::F64 => one(args, traj),
+    }
+}
+
+/// Writes `bytes` to `path` under a temporary name, renamed when complete.
+fn write_export(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let file = AtomicFile::create(path)?;
+    let mut w = file.file();
+    w.write_all(bytes).context("writing")?;
+    file.commit()?;
+    Ok(())
 }
 
 /// The JSON document of `cybercar plan --json` (SI units).
@@ -104,6 +185,10 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     } else {
         table(&traj)
     };
+    if let Some(path) = &args.export {
+        write_export(path, &export_bytes(args, &traj))
+            .with_context(|| format!("--export {}", path.display()))?;
+    }
     if let Some(dir) = &args.figures {
         crate::figures::write_plan_figures(&traj, &points, dir)
             .with_context(|| format!("--figures {}", dir.display()))?;

@@ -1,0 +1,206 @@
+//! `cybercar plan --export`: the real binary writes the firmware forms of a trajectory; the
+//! checked-in generated sources are what it writes today; every exported form samples bit for bit
+//! like `Trajectory::sample` of the same scalar.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use cybercar_core::export::{BlobError, BlobScalar, TrajectoryBuf};
+use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::trajectory::{Trajectory, TrajectoryRef};
+use cybercar_core::{Real, RefSample};
+
+/// The generated f32 source the firmware example keeps in flash.
+mod flash_f32 {
+    include!("../../../examples/firmware/src/trajectory.rs");
+}
+
+/// The same in f64 (test data only).
+mod flash_f64 {
+    include!("data/solea_f64.rs");
+}
+
+fn cybercar(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cybercar"))
+        .args(args)
+        .output()
+        .expect("the cybercar binary runs")
+}
+
+fn repo_file(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("cybercar-cli-export-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs `cybercar plan --example solea --export FILE ...` and returns FILE's bytes.
+fn export(dir: &Path, name: &str, extra: &[&str]) -> Vec<u8> {
+    let file = dir.join(name);
+    let mut args = vec![
+        "plan",
+        "--example",
+        "solea",
+        "--export",
+        file.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let out = cybercar(&args);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The table is still printed.
+    assert!(String::from_utf8_lossy(&out.stdout).contains("t_fin = 138.2091 s."));
+    std::fs::read(&file).unwrap()
+}
+
+fn solea() -> Trajectory<f64> {
+    plan(
+        &cybercar_core::example::SOLEA_NUNES_2006,
+        &PlannerConfig::default(),
+    )
+    .unwrap()
+}
+
+/// Every field's bits (NaN-safe, -0.0 distinct).
+fn bits<S: Real>(r: &RefSample<S>) -> [u64; 12] {
+    [
+        r.t,
+        r.s,
+        r.pose.x,
+        r.pose.y,
+        r.pose.theta,
+        r.v,
+        r.w,
+        r.curvature,
+        r.accel_long,
+        r.accel_lat,
+        r.w_dot,
+        r.steering,
+    ]
+    .map(|v| v.to_f64().to_bits())
+}
+
+/// `form` samples like `traj` at 20 000 times over [-1, t_fin + 2] s and at every segment start.
+fn assert_samples_like<S: Real>(form: &TrajectoryRef<'_, S>, traj: &Trajectory<S>, what: &str) {
+    let d = traj.duration().to_f64();
+    let mut times: Vec<f64> = (0..20_000)
+        .map(|i| -1.0 + (d + 3.0) * i as f64 / 20_000.0)
+        .collect();
+    times.extend(traj.segments().iter().map(|s| s.t_start.to_f64()));
+    times.push(d);
+    for t in times {
+        let t = S::from_f64(t);
+        assert_eq!(
+            bits(&form.sample(t)),
+            bits(&traj.sample(t)),
+            "{what} at t = {}",
+            t.to_f64()
+        );
+        assert_eq!(
+            form.motion(t),
+            traj.motion(t),
+            "{what} at t = {}",
+            t.to_f64()
+        );
+    }
+}
+
+#[test]
+fn regenerating_the_checked_in_sources_gives_the_same_bytes() {
+    let dir = scratch("regen");
+    let f32_src = export(&dir, "t32.rs", &["--format", "rust", "--scalar", "f32"]);
+    let checked_in = std::fs::read(repo_file("../../examples/firmware/src/trajectory.rs")).unwrap();
+    assert!(
+        f32_src == checked_in,
+        "examples/firmware/src/trajectory.rs is stale: regenerate it with \
+         `cybercar plan --example solea --export examples/firmware/src/trajectory.rs --format rust --scalar f32`"
+    );
+    let f64_src = export(&dir, "t64.rs", &["--format", "rust", "--scalar", "f64"]);
+    let checked_in = std::fs::read(repo_file("tests/data/solea_f64.rs")).unwrap();
+    assert!(
+        f64_src == checked_in,
+        "crates/cybercar-cli/tests/data/solea_f64.rs is stale: regenerate it with \
+         `cybercar plan --example solea --export crates/cybercar-cli/tests/data/solea_f64.rs --format rust --scalar f64`"
+    );
+    // Only the outputs: the temporary files were renamed.
+    assert_eq!(entries(&dir), ["t32.rs", "t64.rs"]);
+}
+
+#[test]
+fn generated_sources_sample_bit_for_bit_like_the_trajectory() {
+    let traj = solea();
+    assert_eq!(flash_f64::TRAJECTORY, traj.view());
+    assert_samples_like(&flash_f64::TRAJECTORY, &traj, "f64 source");
+    let traj32 = traj.cast::<f32>();
+    assert_eq!(flash_f32::TRAJECTORY, traj32.view());
+    assert_samples_like(&flash_f32::TRAJECTORY, &traj32, "f32 source");
+}
+
+fn blob_samples_like<S: BlobScalar>(traj: &Trajectory<S>, blob: &[u8], what: &str) {
+    let buf = TrajectoryBuf::<S, 16, 64>::from_blob(blob).unwrap();
+    assert_eq!(buf.view(), traj.view());
+    assert_samples_like(&buf.view(), traj, what);
+}
+
+#[test]
+fn exported_blobs_sample_bit_for_bit_like_the_trajectory() {
+    let dir = scratch("bin");
+    let traj = solea();
+    // The defaults: --format bin --scalar f32.
+    let b32 = export(&dir, "t32.bin", &[]);
+    assert_eq!(&b32[..4], b"CCTJ");
+    assert_eq!(b32[6], <f32 as BlobScalar>::TAG);
+    blob_samples_like(&traj.cast::<f32>(), &b32, "f32 blob");
+    let b64 = export(&dir, "t64.bin", &["--scalar", "f64"]);
+    blob_samples_like(&traj, &b64, "f64 blob");
+    // A blob of the other scalar is refused by name.
+    assert_eq!(
+        TrajectoryBuf::<f64, 16, 64>::from_blob(&b32).unwrap_err(),
+        BlobError::ScalarMismatch {
+            found: 1,
+            expected: 2
+        }
+    );
+    assert_eq!(entries(&dir), ["t32.bin", "t64.bin"]);
+}
+
+#[test]
+fn an_export_that_cannot_be_written_leaves_nothing_and_fails() {
+    let dir = scratch("fail");
+    let target = dir.join("no/such/dir/t.bin");
+    let out = cybercar(&[
+        "plan",
+        "--example",
+        "solea",
+        "--export",
+        target.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("error: --export ") && err.contains("no/such/dir"),
+        "{err}"
+    );
+    assert!(entries(&dir).is_empty());
+    // --format and --scalar belong to --export.
+    let out = cybercar(&["plan", "--example", "solea", "--format", "rust"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--export"));
+}
