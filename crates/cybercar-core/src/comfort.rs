@@ -8,7 +8,7 @@
 
 use crate::path::quadrature::{gl_node, GL_POINTS};
 use crate::path::QuinticSegment;
-use crate::profile::{SpeedProfile, PIECES};
+use crate::profile::SpeedProfile;
 use crate::scalar::Real;
 
 /// ISO 2631-1 multiplying factor for the horizontal axes of a seated person (Eq. 3).
@@ -87,7 +87,7 @@ pub fn overall<S: Real>(awx: S, awy: S) -> S {
 /// The comfort integrals of a segment driven with `profile`.
 ///
 /// The longitudinal integral is exact (piecewise-linear acceleration); the lateral one is an
-/// 8-node Gauss-Legendre rule on each of the five pieces, with u(s) from the arc-length table
+/// 8-node Gauss-Legendre rule on each piece, with u(s) from the arc-length table
 /// ([`QuinticSegment::u_at_arc_length_approx`]; its ~1e-7 error in u is far below what the r.m.s.
 /// figures are reported to).
 pub fn segment_integrals<S: Real>(
@@ -102,7 +102,7 @@ pub fn segment_integrals<S: Real>(
         let u = curve.u_at_arc_length_approx(m.s);
         curve.curvature(u) * m.v * m.v
     };
-    for j in 0..PIECES {
+    for j in 0..profile.piece_count {
         for i in 0..GL_POINTS {
             let (tau, w) = gl_node(S::zero(), h, i);
             let lat = lat_at(tau, j);

@@ -1,6 +1,7 @@
-//! The velocity profile of one path segment: five C1-joined pieces (Solea & Nunes 2006, Eq. 10).
+//! The velocity profile of one path segment: C1-joined pieces of equal duration, five of them in
+//! the paper's profile (Solea & Nunes 2006, Eq. 10), up to [`MAX_PIECES`] in general.
 //!
-//! Piece j (j = 0..4) runs for tau in [0, h], h = T / 5, with
+//! Piece j (j = 0..n-1, n pieces) runs for tau in [0, h], h = T / n, with
 //! v_j(tau) = a1j + 2 a2j tau + 3 a3j tau^2 and s_j(tau) = a0j + a1j tau + a2j tau^2 + a3j tau^3.
 //!
 //! # Design (the paper's coefficient reference \[3\] is not reproduced)
@@ -19,11 +20,53 @@
 //! (4 on the diagonal, 1 beside it)). The profile is C1 inside the segment by construction; v >= 0
 //! is checked ([`SpeedProfile::min_speed`]) and the planner lowers an end speed when it fails
 //! (Table 2, step b1).
+//!
+//! # More pieces ([`SpeedProfile::from_knots`])
+//! A richer profile keeps the same form: n <= [`MAX_PIECES`] pieces of equal duration h = T / n,
+//! the acceleration continuous and piecewise linear in time, given by its n + 1 knot values
+//! (which need not be zero at the segment ends: a neighbour that starts with the same
+//! acceleration and speed joins C1). The storage is a fixed-capacity array (the type stays
+//! `Copy` and never allocates); pieces past [`SpeedProfile::piece_count`] are zero and unused.
+//! Equal durations keep the sampler's piece lookup one multiplication and one
+//! [`Real::floor_index`].
 
 use crate::scalar::Real;
 
-/// Number of pieces per segment (Eq. 10).
+/// Number of pieces per segment of the paper's profile (Eq. 10, [`SpeedProfile::new`]).
 pub const PIECES: usize = 5;
+
+/// Largest number of pieces a [`SpeedProfile`] holds (its fixed capacity; 30 so that the
+/// knot arrays, 31 long, stay within serde's array support).
+pub const MAX_PIECES: usize = 30;
+
+/// Why [`SpeedProfile::from_knots`] refused its input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProfileError {
+    /// The knot list must hold n + 1 values for 1 <= n <= [`MAX_PIECES`] pieces.
+    PieceCount {
+        /// How many knot values were given.
+        knots: usize,
+    },
+    /// The duration must be finite and > 0, s.
+    Duration,
+}
+
+impl core::fmt::Display for ProfileError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            ProfileError::PieceCount { knots } => write!(
+                f,
+                "speed profile: {knots} knot accelerations given, need 2 to {}",
+                MAX_PIECES + 1
+            ),
+            ProfileError::Duration => {
+                write!(f, "speed profile: the duration must be finite and positive")
+            }
+        }
+    }
+}
+
+impl core::error::Error for ProfileError {}
 
 /// K of the module docs: a_i = K[i][0] b_0 + K[i][1] b_1 (exact fractions).
 const K: [[f64; 2]; 4] = [
@@ -105,20 +148,24 @@ impl<S: Real> Piece<S> {
     }
 }
 
-/// The five-piece velocity profile of one segment.
+/// The velocity profile of one segment: `piece_count` pieces of equal duration (five for the
+/// paper's profile).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SpeedProfile<S> {
-    /// The pieces of Eq. 10, in order.
-    pub pieces: [Piece<S>; PIECES],
-    /// Duration of each piece, s (a fifth of the segment time).
+    /// The pieces in order; the first `piece_count` are used, the rest are zero.
+    pub pieces: [Piece<S>; MAX_PIECES],
+    /// Number of pieces n in use, 1..=[`MAX_PIECES`].
+    pub piece_count: usize,
+    /// Duration of each piece, s (the segment time over `piece_count`).
     pub piece_duration: S,
     /// 1 / `piece_duration`, 1/s.
     pub inv_piece_duration: S,
-    /// Acceleration at the six knots (0 at both ends), m/s^2.
-    pub knot_accel: [S; PIECES + 1],
-    /// Speed at the six knots, m/s.
-    pub knot_speed: [S; PIECES + 1],
+    /// Acceleration at the n + 1 knots, m/s^2 (0 at both ends for [`SpeedProfile::new`]);
+    /// entries past n are zero.
+    pub knot_accel: [S; MAX_PIECES + 1],
+    /// Speed at the n + 1 knots, m/s; entries past n are zero.
+    pub knot_speed: [S; MAX_PIECES + 1],
 }
 
 impl<S: Real> SpeedProfile<S> {
@@ -128,17 +175,53 @@ impl<S: Real> SpeedProfile<S> {
         let h = duration / S::from_f64(PIECES as f64);
         let b0 = (v1 - v0) / h;
         let b1 = (length - v0 * duration) / (h * h);
-        let mut acc = [S::zero(); PIECES + 1];
+        let mut acc = [S::zero(); MAX_PIECES + 1];
         for i in 0..4 {
             acc[i + 1] = S::from_f64(K[i][0]) * b0 + S::from_f64(K[i][1]) * b1;
         }
+        let mut p = Self::integrate(v0, h, PIECES, acc);
+        // The last knot is v1 by construction (up to rounding): make the join exact.
+        p.knot_speed[PIECES] = v1;
+        p
+    }
+
+    /// The profile of `knot_accel.len() - 1` pieces of equal duration covering `duration` s
+    /// from speed `v0` (m/s), whose acceleration is linear in each piece with the given knot
+    /// values (m/s^2). Its end speed and length follow from the knots
+    /// ([`SpeedProfile::end_speed`], [`SpeedProfile::length`]).
+    ///
+    /// ```
+    /// use cybercar_core::profile::{SpeedProfile, ProfileError};
+    /// // Up from rest at 0.5 m/s^2 over the first second, then steady: 8 pieces of 0.5 s.
+    /// let p = SpeedProfile::<f64>::from_knots(0.0, 4.0, &[0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])?;
+    /// assert_eq!(p.piece_count, 8);
+    /// assert!((p.end_speed() - 0.25).abs() < 1e-12);
+    /// assert!(SpeedProfile::<f64>::from_knots(0.0, 4.0, &[0.0]).is_err());
+    /// # Ok::<(), ProfileError>(())
+    /// ```
+    pub fn from_knots(v0: S, duration: S, knot_accel: &[S]) -> Result<Self, ProfileError> {
+        let knots = knot_accel.len();
+        if !(2..=MAX_PIECES + 1).contains(&knots) {
+            return Err(ProfileError::PieceCount { knots });
+        }
+        if !(duration > S::zero() && duration.to_f64().is_finite()) {
+            return Err(ProfileError::Duration);
+        }
+        let n = knots - 1;
+        let mut acc = [S::zero(); MAX_PIECES + 1];
+        acc[..knots].copy_from_slice(knot_accel);
+        Ok(Self::integrate(v0, duration / S::from_index(n), n, acc))
+    }
+
+    /// Integrates the knot accelerations `acc[0..=n]` from speed `v0` with piece duration `h`.
+    fn integrate(v0: S, h: S, n: usize, acc: [S; MAX_PIECES + 1]) -> Self {
         let half = S::from_f64(0.5);
         let sixth = S::one() / S::from_f64(6.0);
-        let mut speed = [S::zero(); PIECES + 1];
+        let mut speed = [S::zero(); MAX_PIECES + 1];
         speed[0] = v0;
-        let mut pieces = [Piece::default(); PIECES];
+        let mut pieces = [Piece::default(); MAX_PIECES];
         let mut s = S::zero();
-        for j in 0..PIECES {
+        for j in 0..n {
             pieces[j] = Piece {
                 a0: s,
                 a1: speed[j],
@@ -148,10 +231,9 @@ impl<S: Real> SpeedProfile<S> {
             speed[j + 1] = speed[j] + h * half * (acc[j] + acc[j + 1]);
             s += h * speed[j] + h * h * sixth * (S::from_f64(2.0) * acc[j] + acc[j + 1]);
         }
-        // The last knot is v1 by construction (up to rounding): make the join exact.
-        speed[PIECES] = v1;
         SpeedProfile {
             pieces,
+            piece_count: n,
             piece_duration: h,
             inv_piece_duration: S::one() / h,
             knot_accel: acc,
@@ -159,10 +241,40 @@ impl<S: Real> SpeedProfile<S> {
         }
     }
 
+    /// `piece_count` clamped into 1..=MAX_PIECES (the fields are public: never index past
+    /// the arrays whatever they hold).
+    #[inline]
+    fn n(&self) -> usize {
+        self.piece_count.clamp(1, MAX_PIECES)
+    }
+
+    /// The pieces in use, in order.
+    #[inline]
+    pub fn active_pieces(&self) -> &[Piece<S>] {
+        &self.pieces[..self.n()]
+    }
+
     /// Duration of the segment, s.
     #[inline]
     pub fn duration(&self) -> S {
-        self.piece_duration * S::from_f64(PIECES as f64)
+        self.piece_duration * S::from_index(self.n())
+    }
+
+    /// Speed at the end of the segment, m/s.
+    #[inline]
+    pub fn end_speed(&self) -> S {
+        self.knot_speed[self.n()]
+    }
+
+    /// Acceleration at the end of the segment, m/s^2.
+    #[inline]
+    pub fn end_accel(&self) -> S {
+        self.knot_accel[self.n()]
+    }
+
+    /// Distance covered over the segment, m.
+    pub fn length(&self) -> S {
+        self.pieces[self.n() - 1].at(self.piece_duration).s
     }
 
     /// The piece index and piece-local time for segment-local time `t` (clamped to the segment).
@@ -170,15 +282,8 @@ impl<S: Real> SpeedProfile<S> {
     pub fn piece_at(&self, t: S) -> (usize, S) {
         let h = self.piece_duration;
         let t = t.clamp(S::zero(), self.duration());
-        let q = (t * self.inv_piece_duration).to_f64();
-        let j = if q >= (PIECES - 1) as f64 {
-            PIECES - 1
-        } else if q > 0.0 {
-            q as usize
-        } else {
-            0
-        };
-        (j, t - S::from_f64(j as f64) * h)
+        let j = (t * self.inv_piece_duration).floor_index(self.n() - 1);
+        (j, t - S::from_index(j) * h)
     }
 
     /// Motion at segment-local time `t`, s (clamped to [0, duration]).
@@ -193,7 +298,7 @@ impl<S: Real> SpeedProfile<S> {
     pub fn min_speed(&self) -> S {
         let h = self.piece_duration;
         let mut m = self.knot_speed[0];
-        for j in 0..PIECES {
+        for j in 0..self.n() {
             m = m.min(self.knot_speed[j + 1]);
             let (a0, a1) = (self.knot_accel[j], self.knot_accel[j + 1]);
             if a0 < S::zero() && a1 > S::zero() {
@@ -204,10 +309,37 @@ impl<S: Real> SpeedProfile<S> {
         m
     }
 
+    /// Largest speed over the segment, m/s (exact, as [`SpeedProfile::min_speed`]: at a knot
+    /// or where the acceleration turns from positive to negative).
+    pub fn max_speed(&self) -> S {
+        let h = self.piece_duration;
+        let mut m = self.knot_speed[0];
+        for j in 0..self.n() {
+            m = m.max(self.knot_speed[j + 1]);
+            let (a0, a1) = (self.knot_accel[j], self.knot_accel[j + 1]);
+            if a0 > S::zero() && a1 < S::zero() {
+                let tau = a0 * h / (a0 - a1);
+                m = m.max(self.pieces[j].at(tau).v);
+            }
+        }
+        m
+    }
+
+    /// Largest |jerk| over the segment, m/s^3 (constant in each piece: the knot difference
+    /// over the piece duration).
+    pub fn peak_jerk(&self) -> S {
+        let mut m = S::zero();
+        for j in 0..self.n() {
+            let d = self.knot_accel[j + 1] - self.knot_accel[j];
+            m = m.max(d.abs() * self.inv_piece_duration);
+        }
+        m
+    }
+
     /// Largest |dv/dt| over the segment, m/s^2 (at a knot: the acceleration is piecewise linear).
     pub fn peak_accel(&self) -> S {
         let mut m = S::zero();
-        for a in self.knot_accel {
+        for a in &self.knot_accel[..=self.n()] {
             m = m.max(a.abs());
         }
         m
@@ -218,7 +350,7 @@ impl<S: Real> SpeedProfile<S> {
     pub fn accel_square_integral(&self) -> S {
         let third = S::one() / S::from_f64(3.0);
         let mut sum = S::zero();
-        for j in 0..PIECES {
+        for j in 0..self.n() {
             let (a, b) = (self.knot_accel[j], self.knot_accel[j + 1]);
             sum += a * a + a * b + b * b;
         }
@@ -228,7 +360,7 @@ impl<S: Real> SpeedProfile<S> {
     /// The same profile in another scalar.
     pub fn cast<T: Real>(&self) -> SpeedProfile<T> {
         let c = |v: S| T::from_f64(v.to_f64());
-        let mut pieces = [Piece::default(); PIECES];
+        let mut pieces = [Piece::default(); MAX_PIECES];
         for (o, p) in pieces.iter_mut().zip(&self.pieces) {
             *o = Piece {
                 a0: c(p.a0),
@@ -239,6 +371,7 @@ impl<S: Real> SpeedProfile<S> {
         }
         SpeedProfile {
             pieces,
+            piece_count: self.n(),
             piece_duration: c(self.piece_duration),
             inv_piece_duration: c(self.inv_piece_duration),
             knot_accel: self.knot_accel.map(c),
@@ -307,6 +440,63 @@ mod tests {
             }
             assert!(q.accel_square_integral() > base, "eps {eps}");
         }
+    }
+
+    #[test]
+    fn from_knots_matches_new_and_checks_its_input() {
+        // The paper's profile rebuilt from its own knots: same pieces bit for bit (same
+        // recurrence), except the last knot speed, which `new` pins to v1.
+        let p = SpeedProfile::new(0.3, 1.1, 9.0, 8.0);
+        let q = SpeedProfile::from_knots(0.3, 9.0, &p.knot_accel[..=PIECES]).unwrap();
+        assert_eq!(p.pieces, q.pieces);
+        assert_eq!(q.duration(), p.duration());
+        // Rounding of ~20 operations on numbers of order 10.
+        assert!((q.end_speed() - 1.1).abs() < 1e-12 && (q.length() - 8.0).abs() < 1e-12);
+        assert_eq!(
+            SpeedProfile::from_knots(0.0, 1.0, &[0.0; MAX_PIECES + 2]),
+            Err(ProfileError::PieceCount {
+                knots: MAX_PIECES + 2
+            })
+        );
+        assert_eq!(
+            SpeedProfile::from_knots(0.0, f64::NAN, &[0.0, 0.0]),
+            Err(ProfileError::Duration)
+        );
+        assert_eq!(
+            SpeedProfile::from_knots(0.0, 0.0, &[0.0, 0.0]),
+            Err(ProfileError::Duration)
+        );
+    }
+
+    #[test]
+    fn many_pieces_sample_join_and_bound_exactly() {
+        // 30 pieces of a sine-like acceleration: C1 at every knot, and the exact extrema agree
+        // with a 1 ms scan.
+        let knots: [f64; MAX_PIECES + 1] =
+            core::array::from_fn(|j| 0.4 * libm::sin(j as f64 * 0.7) + 0.05);
+        let p = SpeedProfile::from_knots(0.2, 12.0, &knots).unwrap();
+        let h = p.piece_duration;
+        assert_eq!(p.active_pieces().len(), MAX_PIECES);
+        assert!((p.duration() - 12.0).abs() < 1e-12);
+        for j in 0..MAX_PIECES - 1 {
+            let (a, b) = (p.pieces[j].at(h), p.pieces[j + 1].at(0.0));
+            // A few roundings on numbers of order 1.
+            assert!((a.v - b.v).abs() < 1e-12 && (a.a - b.a).abs() < 1e-12);
+            assert!((a.s - b.s).abs() < 1e-12);
+        }
+        let (mut lo, mut hi, mut jerk) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+        for i in 0..=12_000 {
+            let m = p.at(i as f64 * 1e-3);
+            lo = lo.min(m.v);
+            hi = hi.max(m.v);
+            jerk = jerk.max(m.jerk.abs());
+        }
+        // Exact extrema bound the samples; the samples are 1 ms apart (|a| < 0.5: 5e-4 m/s).
+        assert!(p.min_speed() <= lo && p.min_speed() > lo - 5e-4);
+        assert!(p.max_speed() >= hi && p.max_speed() < hi + 5e-4);
+        assert!((p.peak_jerk() - jerk).abs() < 1e-12);
+        assert_eq!(p.piece_at(12.0).0, MAX_PIECES - 1);
+        assert_eq!(p.piece_at(-1.0), (0, 0.0));
     }
 
     #[test]
