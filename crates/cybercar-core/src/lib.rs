@@ -17,6 +17,7 @@ extern crate alloc;
 pub mod angle;
 pub mod comfort;
 pub mod control;
+pub mod error;
 pub mod example;
 pub mod export;
 pub mod path;

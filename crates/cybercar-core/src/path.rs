@@ -68,7 +68,7 @@ pub use owned::Path;
 #[cfg(feature = "alloc")]
 mod owned {
     use super::*;
-    use crate::planner::PlanError;
+    use crate::error::PlanError;
     use alloc::vec::Vec;
 
     /// Below this distance (m) two consecutive waypoints count as the same position.

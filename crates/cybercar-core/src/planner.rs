@@ -41,80 +41,11 @@
 //! [`Path::through`]: crate::path::Path::through
 //! [`SpeedProfile::new`]: crate::profile::SpeedProfile::new
 
-use core::fmt;
-
 #[cfg(feature = "alloc")]
 pub use owned::plan;
 
-/// Why a waypoint set cannot be planned, or a configuration is invalid. Every waypoint variant
-/// names the waypoint or segment (0-based; segment k joins waypoints k and k + 1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlanError {
-    /// Fewer than two waypoints were given.
-    TooFewWaypoints {
-        /// How many were given.
-        count: usize,
-    },
-    /// A waypoint has a NaN or infinite coordinate or heading.
-    NonFinite {
-        /// The waypoint.
-        waypoint: usize,
-    },
-    /// A waypoint sits at the same position as the one before it.
-    CoincidentWaypoints {
-        /// The second of the two waypoints.
-        waypoint: usize,
-    },
-    /// The end headings of a segment reverse direction in a way the quintic can only join with
-    /// a cusp.
-    HeadingReversal {
-        /// The segment.
-        segment: usize,
-    },
-    /// The loop did not make a segment comfortable within the bounded number of iterations.
-    Uncomfortable {
-        /// The segment.
-        segment: usize,
-    },
-    /// A [`PlannerConfig`] field is out of its range (see the field's docs).
-    InvalidConfig {
-        /// The field's name.
-        field: &'static str,
-    },
-}
-
-impl fmt::Display for PlanError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            PlanError::TooFewWaypoints { count } => {
-                write!(f, "need at least two waypoints, got {count}")
-            }
-            PlanError::NonFinite { waypoint } => {
-                write!(f, "waypoint {waypoint} has a non-finite x, y or theta")
-            }
-            PlanError::CoincidentWaypoints { waypoint } => write!(
-                f,
-                "waypoints {} and {waypoint} are at the same position",
-                waypoint.saturating_sub(1)
-            ),
-            PlanError::HeadingReversal { segment } => write!(
-                f,
-                "segment {segment} (waypoints {segment} -> {}): the headings reverse and the quintic would need a cusp",
-                segment + 1
-            ),
-            PlanError::Uncomfortable { segment } => write!(
-                f,
-                "segment {segment} (waypoints {segment} -> {}) could not be made comfortable within the iteration limit",
-                segment + 1
-            ),
-            PlanError::InvalidConfig { field } => {
-                write!(f, "planner configuration: {field} is out of range")
-            }
-        }
-    }
-}
-
-impl core::error::Error for PlanError {}
+/// Defined in [`crate::error`] (so that [`crate::path`] does not depend on the planner).
+pub use crate::error::PlanError;
 
 /// The planner's settings (numbers from the paper where it gives them).
 #[derive(Clone, Copy, Debug, PartialEq)]
