@@ -987,6 +987,39 @@ mod tests {
     }
 
     #[test]
+    fn profiles_of_more_pieces_round_trip_with_their_counts() {
+        // Segment 3 of the Solea plan re-profiled with 8 pieces over the same duration (so the
+        // start times stay consistent): the blob's piece stride becomes 8, the other segments
+        // keep their count of 5.
+        let t = solea();
+        let mut plans = t.segments().to_vec();
+        let p = &mut plans[3];
+        let v0 = p.profile.knot_speed[0];
+        let knots = [0.0, 0.05, 0.1, 0.02, 0.0, -0.03, -0.06, -0.01, 0.0];
+        p.profile = SpeedProfile::from_knots(v0, p.duration(), &knots).unwrap();
+        let eight = Trajectory::from_parts(
+            t.path().clone(),
+            plans,
+            t.waypoint_speeds().to_vec(),
+            t.wheelbase(),
+            t.total_comfort(),
+        );
+        let blob = encode(&eight.view());
+        assert_eq!(blob[12..16], 8u32.to_le_bytes());
+        round_trip(&eight);
+        round_trip(&eight.cast::<f32>());
+        let buf = Buf::<f64>::from_blob(&blob).unwrap();
+        let counts: Vec<usize> = buf
+            .view()
+            .segments()
+            .iter()
+            .map(|p| p.profile.piece_count)
+            .collect();
+        assert_eq!(counts[3], 8);
+        assert!(counts.iter().enumerate().all(|(k, &c)| k == 3 || c == 5));
+    }
+
+    #[test]
     fn every_truncation_of_the_solea_blob_is_rejected() {
         let blob = encode(&solea().cast::<f32>().view());
         for len in 0..blob.len() {

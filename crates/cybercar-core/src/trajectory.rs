@@ -564,3 +564,73 @@ mod owned {
 
     impl<S: Real> ExactSizeIterator for Samples<'_, S> {}
 }
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    use super::*;
+    use crate::planner::{plan, PlannerConfig};
+
+    /// A view built in a `static` (what generated firmware source does), here without segments.
+    static EMPTY: TrajectoryRef<'static, f32> =
+        TrajectoryRef::from_raw_parts(&[], &[], &[], &[3, 7], 1.0, 5.0, 2.0);
+
+    #[test]
+    fn an_empty_view_samples_the_default_at_rest() {
+        assert_eq!(EMPTY.sample(1.0), RefSample::default());
+        assert_eq!(EMPTY.motion(1.0), Motion::default());
+        assert_eq!((EMPTY.segment_at(2.0), EMPTY.length()), (0, 0.0));
+    }
+
+    #[test]
+    fn inconsistent_raw_parts_are_cut_and_clamped_not_trusted() {
+        let t = plan(&crate::example::SOLEA_NUNES_2006, &PlannerConfig::default()).unwrap();
+        let v = t.view();
+        // Plans for three segments only: every slice is cut to three.
+        let short = TrajectoryRef::from_raw_parts(
+            v.path_segments(),
+            &v.segments()[..3],
+            v.t_starts(),
+            v.buckets(),
+            v.bucket_rate(),
+            v.duration(),
+            v.wheelbase(),
+        );
+        assert_eq!(short.path_segments().len(), 3);
+        assert_eq!(short.t_starts().len(), 3);
+        // Late in the plan: the last of the three segments, at its end, not a panic.
+        let late = short.sample(120.0);
+        assert_eq!(short.segment_at(120.0), 2);
+        assert_eq!(late.s, v.path_segments()[3].s_start);
+        // Buckets naming segments past the end are clamped to the last segment.
+        let wild = [u16::MAX; 8];
+        let clamped = TrajectoryRef::from_raw_parts(
+            v.path_segments(),
+            v.segments(),
+            v.t_starts(),
+            &wild,
+            v.bucket_rate(),
+            v.duration(),
+            v.wheelbase(),
+        );
+        assert_eq!(clamped.segment_at(1.0), v.t_starts().len() - 1);
+        assert!(clamped.sample(1.0).pose.x.is_finite());
+    }
+
+    #[test]
+    fn the_owned_trajectory_delegates_to_its_view() {
+        let t = plan(&crate::example::SOLEA_NUNES_2006, &PlannerConfig::default()).unwrap();
+        let v = t.view();
+        assert_eq!(v.length(), t.length());
+        for i in 0..2000 {
+            let time = -1.0 + 0.07 * f64::from(i);
+            assert_eq!(v.sample(time), t.sample(time));
+            assert_eq!(v.segment_at(time), t.segment_at(time));
+        }
+        let mut a = [RefSample::default(); 16];
+        let mut b = [RefSample::default(); 16];
+        assert_eq!(v.sample_into(3.0, 0.25, &mut a), 16);
+        t.sample_into(3.0, 0.25, &mut b);
+        assert_eq!(a, b);
+        assert_eq!(a[4], t.sample(4.0));
+    }
+}
