@@ -237,7 +237,13 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     #[inline]
     fn local(&self, k: usize, t: S) -> Option<(Motion<S>, &'a QuinticSegment<S>, S)> {
         let (plan, placed) = (self.plans.get(k)?, self.segments.get(k)?);
-        let mut m = plan.profile.at(t - plan.t_start);
+        // SpeedProfile::at, with the piece read by `get`: no bounds check (no panic path).
+        let (j, tau) = plan.profile.piece_at(t - plan.t_start);
+        let mut m = plan
+            .profile
+            .pieces
+            .get(j)
+            .map_or_else(Motion::default, |p| p.at(tau));
         let curve = &placed.curve;
         m.s = m.s.clamp(S::zero(), curve.length());
         let inside = t > S::zero() && t < self.duration;

@@ -398,7 +398,9 @@ impl<S: Real> QuinticSegment<S> {
     pub fn u_at_arc_length_approx(&self, s: S) -> S {
         let (h, inv_h) = self.grid_step;
         let x = (s * inv_h).clamp(S::zero(), S::from_f64(ARC_PANELS as f64));
-        let i = x.floor_index(ARC_PANELS - 1);
+        // The `min` restates floor_index's bound where the optimiser sees it: no bounds check
+        // (no panic path) on the table reads below.
+        let i = x.floor_index(ARC_PANELS - 1).min(ARC_PANELS - 1);
         let t = x - S::from_index(i);
         hermite(
             self.grid_u[i],
@@ -518,7 +520,7 @@ impl<S: Real> QuinticSegment<S> {
 /// Index of the panel containing `scaled` = u * ARC_PANELS, in 0..ARC_PANELS.
 #[inline]
 fn knot_index<S: Real>(scaled: S) -> usize {
-    scaled.floor_index(ARC_PANELS - 1)
+    scaled.floor_index(ARC_PANELS - 1).min(ARC_PANELS - 1)
 }
 
 /// Cubic Hermite interpolation of u on a panel [u0, u1] of arc-length width `h` from du/ds
