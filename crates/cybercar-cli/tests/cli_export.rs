@@ -19,6 +19,10 @@ mod flash_f64 {
     include!("data/solea_f64.rs");
 }
 
+/// The firmware's control loop (hardware apart), run here on the host.
+#[path = "../../../examples/firmware/src/control_loop.rs"]
+mod control_loop;
+
 fn cybercar(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_cybercar"))
         .args(args)
@@ -203,4 +207,41 @@ fn an_export_that_cannot_be_written_leaves_nothing_and_fails() {
     let out = cybercar(&["plan", "--example", "solea", "--format", "rust"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--export"));
+}
+
+#[test]
+fn the_firmware_loop_tracks_the_flash_trajectory_on_the_host() {
+    use cybercar_core::control::tracking::TrackingConfig;
+    // The firmware's own start: 5 cm / -4 cm / 0.02 rad off the first pose, at rest.
+    let mut lp = control_loop::ControlLoop::new(
+        flash_f32::TRAJECTORY,
+        &TrackingConfig::default(),
+        (0.05, -0.04, 0.02),
+    )
+    .unwrap();
+    let start = (0.05f32 * 0.05 + 0.04 * 0.04).sqrt();
+    let mut steps = 0u32;
+    let mut worst_after_10s = 0.0f32;
+    while lp.step() {
+        steps += 1;
+        assert!(lp.car.pose.x.is_finite() && lp.car.speed.is_finite());
+        if lp.time_s() > 10.0 {
+            worst_after_10s = worst_after_10s.max(lp.error_m);
+        }
+    }
+    // 1 kHz over t_fin = 138.209 s plus the 2 s of settling, both ends included.
+    assert_eq!(steps, 140_210);
+    // The offset is never amplified much (the law converges; measured max 0.064 m = the start).
+    assert!(
+        lp.max_error_m < 1.5 * start,
+        "max error {} m",
+        lp.max_error_m
+    );
+    // Once converged the car stays on the reference within what the actuator lags cost (measured
+    // 0.0213 m after 10 s, 0.0044 m at the end; bounds with margin for other f32 math).
+    assert!(
+        worst_after_10s < 0.03,
+        "error after 10 s {worst_after_10s} m"
+    );
+    assert!(lp.error_m < 0.01, "final error {} m", lp.error_m);
 }
