@@ -31,7 +31,7 @@ use core::fmt;
 
 use crate::comfort::Comfort;
 use crate::path::{PathSegment, QuinticSegment, ARC_PANELS};
-use crate::profile::{Piece, SpeedProfile, PIECES};
+use crate::profile::{Piece, SpeedProfile, MAX_PIECES};
 use crate::scalar::Real;
 use crate::trajectory::{SegmentPlan, TrajectoryRef};
 
@@ -44,7 +44,7 @@ pub const HEADER_BYTES: usize = 24;
 /// Bytes of the trailing CRC-32.
 pub const CRC_BYTES: usize = 4;
 /// Most pieces per segment this core's [`SpeedProfile`] holds.
-pub const MAX_PIECE_STRIDE: usize = PIECES;
+pub const MAX_PIECE_STRIDE: usize = MAX_PIECES;
 
 /// Why a blob was rejected. Nothing of a rejected blob is used.
 #[non_exhaustive]
@@ -121,12 +121,14 @@ pub enum BlobError {
         /// The checksum of the bytes.
         computed: u32,
     },
-    /// A segment's piece count is not one this core's profile supports.
+    /// A segment's piece count is 0 or more than the blob's piece stride.
     PieceCount {
         /// The segment.
         segment: usize,
         /// Its piece count.
         count: u32,
+        /// The blob's piece stride.
+        stride: usize,
     },
     /// A time bucket names a segment past the last.
     BadBucket {
@@ -185,9 +187,13 @@ impl fmt::Display for BlobError {
                 f,
                 "trajectory blob is corrupt: CRC-32 {computed:#010x} of its bytes, {stored:#010x} stored"
             ),
-            BlobError::PieceCount { segment, count } => write!(
+            BlobError::PieceCount {
+                segment,
+                count,
+                stride,
+            } => write!(
                 f,
-                "trajectory blob segment {segment} has {count} profile pieces, this core supports {PIECES}"
+                "trajectory blob segment {segment} has {count} profile pieces, must be 1 to {stride}"
             ),
             BlobError::BadBucket { bucket, segment } => write!(
                 f,
@@ -477,11 +483,12 @@ fn empty_plan<S: Real>() -> SegmentPlan<S> {
         nominal_time: S::zero(),
         lengthened: 0,
         profile: SpeedProfile {
-            pieces: [Piece::default(); PIECES],
+            pieces: [Piece::default(); MAX_PIECES],
+            piece_count: 1,
             piece_duration: S::zero(),
             inv_piece_duration: S::zero(),
-            knot_accel: [S::zero(); PIECES + 1],
-            knot_speed: [S::zero(); PIECES + 1],
+            knot_accel: [S::zero(); MAX_PIECES + 1],
+            knot_speed: [S::zero(); MAX_PIECES + 1],
         },
         comfort: Comfort::default(),
     }
@@ -559,22 +566,35 @@ impl<S: BlobScalar, const SEGMENTS: usize, const BUCKETS: usize>
             plan.nominal_time = r.num();
             plan.lengthened = r.u32();
             let count = r.u32();
-            if usize::try_from(count).ok() != Some(PIECES) || c.stride != PIECES {
-                return Err(BlobError::PieceCount { segment: k, count });
+            let n_pieces = usize::try_from(count).unwrap_or(usize::MAX);
+            if n_pieces == 0 || n_pieces > c.stride {
+                return Err(BlobError::PieceCount {
+                    segment: k,
+                    count,
+                    stride: c.stride,
+                });
             }
             let p = &mut plan.profile;
-            for piece in p.pieces.iter_mut() {
-                *piece = Piece {
-                    a0: r.num(),
-                    a1: r.num(),
-                    a2: r.num(),
-                    a3: r.num(),
+            p.piece_count = n_pieces;
+            for (j, piece) in p.pieces.iter_mut().enumerate() {
+                *piece = if j < c.stride {
+                    Piece {
+                        a0: r.num(),
+                        a1: r.num(),
+                        a2: r.num(),
+                        a3: r.num(),
+                    }
+                } else {
+                    Piece::default()
                 };
             }
             p.piece_duration = r.num();
             p.inv_piece_duration = r.num();
-            p.knot_accel = r.arr();
-            p.knot_speed = r.arr();
+            for knots in [&mut p.knot_accel, &mut p.knot_speed] {
+                for (j, v) in knots.iter_mut().enumerate() {
+                    *v = if j <= c.stride { r.num() } else { S::zero() };
+                }
+            }
             plan.comfort = Comfort {
                 awx: r.num(),
                 awy: r.num(),
@@ -642,7 +662,11 @@ mod write {
         let segs = view.path_segments();
         let plans = view.segments();
         let buckets = view.buckets();
-        let stride = PIECES;
+        let stride = plans
+            .iter()
+            .map(|p| p.profile.active_pieces().len())
+            .max()
+            .unwrap_or(1);
         let len = payload_len(segs.len(), stride, buckets.len(), S::WIDTH).unwrap_or(0);
         let mut out = Vec::with_capacity(HEADER_BYTES + len + CRC_BYTES);
         out.extend_from_slice(&MAGIC);
@@ -672,14 +696,15 @@ mod write {
             put(&mut out, &[c.grid_step().0, c.grid_step().1]);
             put(&mut out, &[plan.t_start, plan.length, plan.nominal_time]);
             out.extend_from_slice(&plan.lengthened.to_le_bytes());
-            out.extend_from_slice(&u32_of(PIECES).to_le_bytes());
             let p = &plan.profile;
-            for piece in &p.pieces {
+            out.extend_from_slice(&u32_of(p.active_pieces().len()).to_le_bytes());
+            for piece in p.pieces.iter().take(stride) {
                 put(&mut out, &[piece.a0, piece.a1, piece.a2, piece.a3]);
             }
             put(&mut out, &[p.piece_duration, p.inv_piece_duration]);
-            put(&mut out, &p.knot_accel);
-            put(&mut out, &p.knot_speed);
+            let knots = (stride + 1).min(p.knot_accel.len());
+            put(&mut out, &p.knot_accel[..knots]);
+            put(&mut out, &p.knot_speed[..knots]);
             let m = &plan.comfort;
             put(&mut out, &[m.awx, m.awy, m.aw, m.peak_long, m.peak_lat]);
         }
@@ -778,6 +803,7 @@ mod write {
             );
         }
         let _ = writeln!(s, "];\n");
+        let mut any_unused = false;
         let _ = writeln!(s, "static PLANS: [SegmentPlan<{t}>; {n}] = [");
         for plan in plans {
             let p = &plan.profile;
@@ -791,7 +817,15 @@ mod write {
             );
             let _ = writeln!(s, "        lengthened: {},", plan.lengthened);
             let _ = writeln!(s, "        profile: SpeedProfile {{\n            pieces: [");
+            let zero = |v: S| v.to_f64().to_bits() == 0;
+            let mut unused = 0;
             for q in &p.pieces {
+                if [q.a0, q.a1, q.a2, q.a3].into_iter().all(zero) {
+                    // An unused (all +0.0) piece: the constant, to keep the file short.
+                    unused += 1;
+                    let _ = writeln!(s, "                ZERO_PIECE,");
+                    continue;
+                }
                 let _ = writeln!(
                     s,
                     "                Piece {{ a0: {}, a1: {}, a2: {}, a3: {} }},",
@@ -801,7 +835,9 @@ mod write {
                     q.a3.rust_literal()
                 );
             }
+            any_unused |= unused > 0;
             let _ = writeln!(s, "            ],");
+            let _ = writeln!(s, "            piece_count: {},", p.piece_count);
             let _ = writeln!(
                 s,
                 "            piece_duration: {},",
@@ -829,6 +865,13 @@ mod write {
             );
         }
         let _ = writeln!(s, "];\n");
+        if any_unused {
+            let z = S::zero().rust_literal();
+            let _ = writeln!(
+                s,
+                "const ZERO_PIECE: Piece<{t}> = Piece {{ a0: {z}, a1: {z}, a2: {z}, a3: {z} }};\n"
+            );
+        }
         let _ = write!(s, "static T_STARTS: [{t}; {n}] = ");
         list(&mut s, view.t_starts());
         let _ = writeln!(s, ";\n");
@@ -941,6 +984,39 @@ mod tests {
         assert_eq!(t.segments().len(), 15);
         round_trip(&t);
         round_trip(&t.cast::<f32>());
+    }
+
+    #[test]
+    fn profiles_of_more_pieces_round_trip_with_their_counts() {
+        // Segment 3 of the Solea plan re-profiled with 8 pieces over the same duration (so the
+        // start times stay consistent): the blob's piece stride becomes 8, the other segments
+        // keep their count of 5.
+        let t = solea();
+        let mut plans = t.segments().to_vec();
+        let p = &mut plans[3];
+        let v0 = p.profile.knot_speed[0];
+        let knots = [0.0, 0.05, 0.1, 0.02, 0.0, -0.03, -0.06, -0.01, 0.0];
+        p.profile = SpeedProfile::from_knots(v0, p.duration(), &knots).unwrap();
+        let eight = Trajectory::from_parts(
+            t.path().clone(),
+            plans,
+            t.waypoint_speeds().to_vec(),
+            t.wheelbase(),
+            t.total_comfort(),
+        );
+        let blob = encode(&eight.view());
+        assert_eq!(blob[12..16], 8u32.to_le_bytes());
+        round_trip(&eight);
+        round_trip(&eight.cast::<f32>());
+        let buf = Buf::<f64>::from_blob(&blob).unwrap();
+        let counts: Vec<usize> = buf
+            .view()
+            .segments()
+            .iter()
+            .map(|p| p.profile.piece_count)
+            .collect();
+        assert_eq!(counts[3], 8);
+        assert!(counts.iter().enumerate().all(|(k, &c)| k == 3 || c == 5));
     }
 
     #[test]
@@ -1063,14 +1139,21 @@ mod tests {
         // plan's 3 numbers and `lengthened`.
         let at = HEADER_BYTES + 4 * (3 + 147 + 3) + 4;
         assert_eq!(blob[at..at + 4], 5u32.to_le_bytes());
+        // 6 pieces in a blob of stride 5 (the largest count), and 0 pieces.
         let bad = resealed(&blob, |b| b[at] = 6);
         assert_eq!(
             Buf::<f32>::from_blob(&bad).unwrap_err(),
             BlobError::PieceCount {
                 segment: 0,
-                count: 6
+                count: 6,
+                stride: 5
             }
         );
+        let bad = resealed(&blob, |b| b[at] = 0);
+        assert!(matches!(
+            Buf::<f32>::from_blob(&bad),
+            Err(BlobError::PieceCount { count: 0, .. })
+        ));
     }
 
     #[test]
