@@ -1,7 +1,11 @@
 //! The simulator's typed error: which input is wrong and how.
 
 /// Everything that can go wrong building or loading a simulation (never during a step).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+///
+/// The sources stay typed: a planner or controller rejection carries the core's error, a file
+/// that cannot be read its `std::io::Error`, a TOML syntax or shape error the parser's error.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
 pub enum SimError {
     /// A physical or numerical parameter is out of its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
@@ -11,13 +15,16 @@ pub enum SimError {
         /// What is wrong with it.
         reason: String,
     },
-    /// A scenario file could not be parsed; the message names the field and line.
+    /// A scenario could not be parsed; the message names the field and line.
     #[error("scenario {origin}: {message}")]
     Parse {
-        /// File path or built-in name the text came from.
+        /// File path or built-in name the text came from (`dict` for a Python dict).
         origin: String,
-        /// The parser's message (with line and column).
+        /// The parser's message (with line and column for TOML).
         message: String,
+        /// The TOML parser's error (none for other sources).
+        #[source]
+        source: Option<Box<toml::de::Error>>,
     },
     /// A scenario name that is neither a built-in nor a readable file.
     #[error(
@@ -25,19 +32,23 @@ pub enum SimError {
     )]
     UnknownScenario(String),
     /// A scenario file that exists but cannot be read.
-    #[error("cannot read scenario file {path}: {reason}")]
+    #[error("cannot read scenario file {path}: {source}")]
     Io {
         /// The path.
         path: String,
-        /// The OS error.
-        reason: String,
+        /// The OS error (shared, so the error stays `Clone`).
+        #[source]
+        source: std::sync::Arc<std::io::Error>,
     },
     /// The trajectory planner rejected the scenario's path.
     #[error("path: {0}")]
-    Planner(String),
+    Planner(#[from] cybercar_core::planner::PlanError),
     /// A controller configuration was rejected by the core.
     #[error("controller: {0}")]
-    Controller(String),
+    Controller(#[from] cybercar_core::control::ConfigError),
+    /// A worker thread of a batch of runs panicked (a bug, not an input error).
+    #[error("{0}")]
+    Worker(String),
 }
 
 impl SimError {

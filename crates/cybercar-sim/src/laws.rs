@@ -1,10 +1,18 @@
-//! The adapter between a scenario's controller section and the core's control laws.
+//! The control laws in the loop: one trait per vehicle ([`CarLaw`]: reference and measurements to
+//! speed and steering commands; [`AgvLaw`]: to wheel torques), each law's logged terms named by the
+//! same list that yields their values ([`logged_terms!`], so names and values cannot drift apart).
+//!
+//! Adding a car law: a struct implementing [`CarLaw`] (its terms declared with [`logged_terms!`]),
+//! [`CarLawSpec`] implemented for its config (validate, wheelbase, build), and a variant of
+//! [`ControllerSpec`] holding that config (plus its arms in [`ControllerSpec::car_law`] and
+//! [`ControllerSpec::kind`], and its name in [`crate::scenario::CONTROLLER_KINDS`]).
 
 use cybercar_core::control::{
-    control_point, CarLimits, Cmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput, PathFollowingConfig,
-    PathFollowingInput, PathFollowingSmc, PolarConfig, PolarInput, PolarSmc, ReachingGains,
-    ReachingLaw, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig, TrackingInput,
-    TrackingSmc,
+    control_point, CascadeOuter, CascadeOuterInput, CascadeOuterOutput, Cmsmc, CmsmcConfig,
+    CmsmcInput, CmsmcOutput, ConfigError, PathFollowingConfig, PathFollowingInput,
+    PathFollowingOutput, PathFollowingSmc, PolarConfig, PolarInput, PolarOutput, PolarSmc,
+    SteeringTrig, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig, TrackingInput,
+    TrackingOutput, TrackingSmc,
 };
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::{Pose, RefSample};
@@ -12,25 +20,56 @@ use cybercar_core::{Pose, RefSample};
 use crate::error::SimError;
 use crate::plan::Plan;
 use crate::plants::agv::{AgvConfig, AgvMeasurement, AgvModel};
-use crate::plants::bicycle::DEFAULT_WHEELBASE_M;
-use crate::scenario::{
-    AgvReferenceSpec, CarSpec, ControllerKind, ControllerSpec, Scenario, SwitchingSpec,
-};
+use crate::scenario::{AgvReferenceSpec, AgvSmcConfig, ControllerSpec, Scenario};
 
-/// Number of logged controller terms.
-pub const TERMS: usize = 8;
+/// Most terms one law logs (the `/controller` channel's fields).
+pub const MAX_TERMS: usize = 12;
 
-/// `/controller` fields of the AGV laws.
-pub const CONTROLLER_FIELDS_AGV: &[&str] = &[
-    "eps_v",
-    "eps_phi",
-    "u_eq_right",
-    "u_eq_left",
-    "u_sw_right",
-    "u_sw_left",
-    "outer_s1",
-    "outer_s2",
-];
+/// The values of a law's logged terms, in the order of its names; entries past the law's count
+/// are 0 and not logged.
+pub type Terms = [f64; MAX_TERMS];
+
+/// A law's logged terms: the names (fields of `/controller`) and, from one step's output, the
+/// values in the same order. Implement it with [`logged_terms!`], which takes both from one list.
+pub trait LoggedTerms {
+    /// The law's step output.
+    type Output;
+    /// The names, as the `/controller` fields.
+    const NAMES: &'static [&'static str];
+    /// The values of one output, `NAMES[i]` at index i.
+    fn values(o: &Self::Output) -> Terms;
+}
+
+/// Declares a [`LoggedTerms`] type from one list of `name = expression` pairs over the output
+/// `o`: `logged_terms!(MyTerms: MyOutput, |o| { s = o.s, weight = o.law_weight });`. The field
+/// name is the name's text, so a term cannot be logged under another term's name.
+#[macro_export]
+macro_rules! logged_terms {
+    ($(#[$meta:meta])* $vis:vis $name:ident : $out:ty, |$o:ident| { $($field:ident = $e:expr),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug)]
+        $vis struct $name;
+        const _: () = assert!(
+            [$(stringify!($field)),+].len() <= $crate::laws::MAX_TERMS,
+            "too many logged terms"
+        );
+        impl $crate::laws::LoggedTerms for $name {
+            type Output = $out;
+            const NAMES: &'static [&'static str] = &[$(stringify!($field)),+];
+            #[inline]
+            fn values($o: &$out) -> $crate::laws::Terms {
+                let v = [$($e),+];
+                let mut out = [0.0; $crate::laws::MAX_TERMS];
+                let mut i = 0;
+                while i < v.len() {
+                    out[i] = v[i];
+                    i += 1;
+                }
+                out
+            }
+        }
+    };
+}
 
 /// What a car law reads each step.
 #[derive(Clone, Copy, Debug)]
@@ -51,290 +90,259 @@ pub struct CarLawInput {
 
 /// What a car law commands.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct CarLawOutput {
+pub struct CarCommand {
     /// Steering command, rad.
     pub steering: f64,
     /// Speed command, m/s.
     pub speed: f64,
-    /// The law's terms, named by [`CarLaw::fields`].
-    pub terms: [f64; TERMS],
+    /// The law's terms, named by [`CarLaw::term_names`].
+    pub terms: Terms,
 }
 
-/// `/controller` fields of the tracking SMC.
-pub const TRACKING_FIELDS: &[&str] = &[
-    "s1",
-    "s2",
-    "accel_equivalent",
-    "accel_switching",
-    "turn_rate_equivalent",
-    "turn_rate_switching",
-    "steering_feedforward",
-    "law_weight",
-];
-
-/// `/controller` fields of the polar SMC.
-pub const POLAR_FIELDS: &[&str] = &[
-    "s1",
-    "s2",
-    "rho_e",
-    "phi_e",
-    "accel_equivalent",
-    "accel_switching",
-    "turn_accel_equivalent",
-    "turn_accel_switching",
-];
-
-/// `/controller` fields of the path-following SMC.
-pub const PATH_FOLLOWING_FIELDS: &[&str] = &[
-    "s",
-    "law_equivalent",
-    "law_switching",
-    "steering_rate",
-    "steering_feedforward",
-    "law_weight",
-    "ye_control_point",
-    "theta_e",
-];
-
-// Every law logs exactly TERMS controller terms under these names (ChannelBuf::push zips them).
-const _: () = assert!(
-    CONTROLLER_FIELDS_AGV.len() == TERMS
-        && TRACKING_FIELDS.len() == TERMS
-        && POLAR_FIELDS.len() == TERMS
-        && PATH_FOLLOWING_FIELDS.len() == TERMS
-);
-
-/// The core's switching function for a scenario's choice.
-pub fn switching(spec: &ControllerSpec) -> Switching {
-    match spec.switching {
-        SwitchingSpec::Sign => Switching::Sign,
-        SwitchingSpec::Saturation => Switching::Saturation {
-            threshold: spec.threshold,
-        },
-        SwitchingSpec::BoundaryLayer => Switching::BoundaryLayer {
-            width: spec.threshold,
-        },
-    }
-}
-
-/// The core's car limits for the scenario's car: the steering limit is the actuator's.
-fn car_limits(car: &CarSpec) -> CarLimits {
-    CarLimits {
-        steering_max: car.steering_limit_rad,
-        speed_max: car.speed_limit_m_s,
-        ..CarLimits::default()
-    }
-}
-
-/// The core tracking SMC configured from a scenario's controller section (also the cascade's outer
-/// loop, with a virtual wheelbase).
-pub fn tracking_config(spec: &ControllerSpec, wheelbase: f64, limits: CarLimits) -> TrackingConfig {
-    let sw = switching(spec);
-    TrackingConfig {
-        wheelbase,
-        k0: spec.k0,
-        k1: spec.k1,
-        k2: spec.k2,
-        reaching: ReachingLaw::ConstantPlusProportional,
-        gains1: ReachingGains {
-            q: spec.q1,
-            p: spec.p1,
-        },
-        gains2: ReachingGains {
-            q: spec.q2,
-            p: spec.p2,
-        },
-        reaching_switch: sw,
-        surface_switch: sw,
-        limits,
-    }
-}
-
-/// A car law.
-#[derive(Debug)]
-pub enum CarLaw<'p> {
-    /// Solea & Nunes trajectory tracking.
-    Tracking(TrackingSmc<f64>),
-    /// Solea & Nunes path following, with its own closest-point tracker of the control point.
-    PathFollowing {
-        /// The law.
-        smc: PathFollowingSmc<f64>,
-        /// Closest point of the control point.
-        tracker: ClosestPointTracker<'p, f64>,
-        /// Look-ahead L_h, m.
+/// Where the metrics measure a car's error (Table 4 reports path following at its control point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MetricFrame {
+    /// Eq. 13 against the virtual car of the trajectory.
+    Trajectory,
+    /// The lateral offset of the control point `look_ahead` m ahead of the rear axle from its
+    /// closest path point (Eq. 29 / 31), and the rear axle's own offset.
+    Path {
+        /// Look-ahead of the control point, m.
         look_ahead: f64,
     },
-    /// The polar-coordinate baseline of Table 4 G.
-    Polar(PolarSmc<f64>),
 }
 
-impl<'p> CarLaw<'p> {
-    /// Builds the law of `sc.controller` for the car.
-    pub fn new(sc: &Scenario, car: &CarSpec, plan: &'p Plan) -> Result<Self, SimError> {
-        let spec = &sc.controller;
-        let err = |e: cybercar_core::control::ConfigError| SimError::Controller(e.to_string());
-        match spec.kind {
-            ControllerKind::TrackingSmc => {
-                let cfg = tracking_config(spec, car.wheelbase_m, car_limits(car));
-                Ok(CarLaw::Tracking(TrackingSmc::new(&cfg).map_err(err)?))
-            }
-            ControllerKind::PathFollowingSmc => {
-                let sw = switching(spec);
-                let cfg = PathFollowingConfig {
-                    wheelbase: car.wheelbase_m,
-                    look_ahead: spec.look_ahead_m,
-                    k0: spec.k0,
-                    k: spec.k2,
-                    gains: ReachingGains {
-                        q: spec.q2,
-                        p: spec.p2,
-                    },
-                    reaching_switch: sw,
-                    surface_switch: sw,
-                    limits: car_limits(car),
-                    path_rotation: spec.path_rotation,
-                    ..PathFollowingConfig::default()
-                };
-                let smc = PathFollowingSmc::new(&cfg).map_err(err)?;
-                let mut tracker = plan.tracker();
-                let start = sc
-                    .initial_pose
-                    .map(|p| Pose::new(p.x, p.y, p.theta))
-                    .unwrap_or_else(|| plan.sample(0.0).pose);
-                let cp = control_point(&start, spec.look_ahead_m);
-                tracker.relocate(cp.x, cp.y);
-                Ok(CarLaw::PathFollowing {
-                    smc,
-                    tracker,
-                    look_ahead: spec.look_ahead_m,
-                })
-            }
-            ControllerKind::PolarSmc => {
-                let sw = switching(spec);
-                let cfg = PolarConfig {
-                    wheelbase: car.wheelbase_m,
-                    pole: spec.pole,
-                    g1: spec.g1,
-                    g2: spec.g2,
-                    gains1: ReachingGains {
-                        q: spec.q1,
-                        p: spec.p1,
-                    },
-                    gains2: ReachingGains {
-                        q: spec.q2,
-                        p: spec.p2,
-                    },
-                    reaching_switch: sw,
-                    surface_switch: sw,
-                    limits: car_limits(car),
-                    ..PolarConfig::default()
-                };
-                Ok(CarLaw::Polar(PolarSmc::new(&cfg).map_err(err)?))
-            }
-            k => Err(SimError::invalid(
-                "controller.kind",
-                format!("{k:?} is not a car law"),
-            )),
-        }
+/// A control law for the car: reference and measurements in, speed and steering commands out.
+pub trait CarLaw: core::fmt::Debug {
+    /// Names of the logged terms, in the order of [`CarCommand::terms`].
+    fn term_names(&self) -> &'static [&'static str];
+    /// One step. Never fails; allocation-free.
+    fn step(&mut self, input: &CarLawInput) -> CarCommand;
+    /// Where the metrics measure the error (default: against the trajectory).
+    fn metric_frame(&self) -> MetricFrame {
+        MetricFrame::Trajectory
+    }
+}
+
+/// What building a car law may read.
+#[derive(Clone, Copy, Debug)]
+pub struct CarContext<'p> {
+    /// The planned trajectory.
+    pub plan: &'p Plan,
+    /// The car's initial pose.
+    pub start: Pose<f64>,
+    /// Control period, s.
+    pub period_s: f64,
+}
+
+/// A car law's configuration as a `[controller]` table holds it.
+pub trait CarLawSpec {
+    /// The wheelbase the law assumes, m (checked against `car.wheelbase_m`).
+    fn wheelbase(&self) -> f64;
+    /// Checks every parameter.
+    fn validate(&self) -> Result<(), ConfigError>;
+    /// Builds the law (allocates once; the steps do not).
+    fn build<'p>(&self, ctx: &CarContext<'p>) -> Result<Box<dyn CarLaw + 'p>, SimError>;
+}
+
+logged_terms!(
+    /// `/controller` fields of the tracking SMC.
+    pub TrackingTerms: TrackingOutput<f64>, |o| {
+        s1 = o.s1,
+        s2 = o.s2,
+        accel_equivalent = o.accel_equivalent,
+        accel_switching = o.accel_switching,
+        turn_rate_equivalent = o.turn_rate_equivalent,
+        turn_rate_switching = o.turn_rate_switching,
+        steering_feedforward = o.steering_feedforward,
+        law_weight = o.law_weight,
+    }
+);
+
+logged_terms!(
+    /// `/controller` fields of the polar SMC.
+    pub PolarTerms: PolarOutput<f64>, |o| {
+        s1 = o.s1,
+        s2 = o.s2,
+        rho_e = o.rho_e,
+        phi_e = o.phi_e,
+        accel_equivalent = o.accel_equivalent,
+        accel_switching = o.accel_switching,
+        turn_accel_equivalent = o.turn_accel_equivalent,
+        turn_accel_switching = o.turn_accel_switching,
+    }
+);
+
+logged_terms!(
+    /// `/controller` fields of the path-following SMC.
+    pub PathFollowingTerms: PathFollowingOutput<f64>, |o| {
+        s = o.s,
+        law_equivalent = o.law_equivalent,
+        law_switching = o.law_switching,
+        steering_rate = o.steering_rate,
+        steering_feedforward = o.steering_feedforward,
+        law_weight = o.law_weight,
+        ye_control_point = o.error.y,
+        theta_e = o.error.theta,
+    }
+);
+
+/// Solea & Nunes trajectory tracking.
+#[derive(Debug)]
+pub struct TrackingLaw(pub TrackingSmc<f64>);
+
+impl CarLaw for TrackingLaw {
+    fn term_names(&self) -> &'static [&'static str] {
+        TrackingTerms::NAMES
     }
 
-    /// Names of the logged terms.
-    pub fn fields(&self) -> &'static [&'static str] {
-        match self {
-            CarLaw::Tracking(_) => TRACKING_FIELDS,
-            CarLaw::PathFollowing { .. } => PATH_FOLLOWING_FIELDS,
-            CarLaw::Polar(_) => POLAR_FIELDS,
-        }
-    }
-
-    /// One step. Allocation-free.
     #[inline]
-    pub fn step(&mut self, i: &CarLawInput) -> CarLawOutput {
-        match self {
-            CarLaw::Tracking(smc) => {
-                let o = smc.step(
-                    &TrackingInput {
-                        reference: i.reference,
-                        pose: i.pose,
-                        speed: i.speed,
-                        steering: i.steering,
-                    },
-                    i.dt,
-                );
-                CarLawOutput {
-                    steering: o.steering,
-                    speed: o.speed,
-                    terms: [
-                        o.s1,
-                        o.s2,
-                        o.accel_equivalent,
-                        o.accel_switching,
-                        o.turn_rate_equivalent,
-                        o.turn_rate_switching,
-                        o.steering_feedforward,
-                        o.law_weight,
-                    ],
-                }
-            }
-            CarLaw::Polar(smc) => {
-                let o = smc.step(
-                    &PolarInput {
-                        reference: i.reference,
-                        pose: i.pose,
-                        speed: i.speed,
-                        steering: i.steering,
-                    },
-                    i.dt,
-                );
-                CarLawOutput {
-                    steering: o.steering,
-                    speed: o.speed,
-                    terms: [
-                        o.s1,
-                        o.s2,
-                        o.rho_e,
-                        o.phi_e,
-                        o.accel_equivalent,
-                        o.accel_switching,
-                        o.turn_accel_equivalent,
-                        o.turn_accel_switching,
-                    ],
-                }
-            }
-            CarLaw::PathFollowing {
-                smc,
-                tracker,
-                look_ahead,
-            } => {
-                let cp = control_point(&i.pose, *look_ahead);
-                let point = tracker.update(cp.x, cp.y);
-                let o = smc.step(
-                    &PathFollowingInput {
-                        point,
-                        pose: i.pose,
-                        speed: i.speed,
-                        steering: i.steering,
-                        accel: i.reference.accel_long,
-                    },
-                    i.dt,
-                );
-                CarLawOutput {
-                    steering: o.steering,
-                    // Path following steers only: the speed command is the planned speed.
-                    speed: i.reference.v,
-                    terms: [
-                        o.s,
-                        o.law_equivalent,
-                        o.law_switching,
-                        o.steering_rate,
-                        o.steering_feedforward,
-                        o.law_weight,
-                        o.error.y,
-                        o.error.theta,
-                    ],
-                }
-            }
+    fn step(&mut self, i: &CarLawInput) -> CarCommand {
+        let o = self.0.step(
+            &TrackingInput {
+                reference: i.reference,
+                pose: i.pose,
+                speed: i.speed,
+                steering: i.steering,
+            },
+            i.dt,
+        );
+        CarCommand {
+            steering: o.steering,
+            speed: o.speed,
+            terms: TrackingTerms::values(&o),
         }
+    }
+}
+
+impl CarLawSpec for TrackingConfig {
+    fn wheelbase(&self) -> f64 {
+        self.wheelbase
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        TrackingConfig::validate(self)
+    }
+    fn build<'p>(&self, _: &CarContext<'p>) -> Result<Box<dyn CarLaw + 'p>, SimError> {
+        Ok(Box::new(TrackingLaw(TrackingSmc::new(self)?)))
+    }
+}
+
+/// The polar-coordinate baseline of Table 4 G.
+#[derive(Debug)]
+pub struct PolarLaw(pub PolarSmc<f64>);
+
+impl CarLaw for PolarLaw {
+    fn term_names(&self) -> &'static [&'static str] {
+        PolarTerms::NAMES
+    }
+
+    #[inline]
+    fn step(&mut self, i: &CarLawInput) -> CarCommand {
+        let o = self.0.step(
+            &PolarInput {
+                reference: i.reference,
+                pose: i.pose,
+                speed: i.speed,
+                steering: i.steering,
+            },
+            i.dt,
+        );
+        CarCommand {
+            steering: o.steering,
+            speed: o.speed,
+            terms: PolarTerms::values(&o),
+        }
+    }
+}
+
+impl CarLawSpec for PolarConfig {
+    fn wheelbase(&self) -> f64 {
+        self.wheelbase
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        PolarConfig::validate(self)
+    }
+    fn build<'p>(&self, _: &CarContext<'p>) -> Result<Box<dyn CarLaw + 'p>, SimError> {
+        Ok(Box::new(PolarLaw(PolarSmc::new(self)?)))
+    }
+}
+
+/// Solea & Nunes path following, with its own closest-point tracker of the control point. It
+/// steers only: the speed command is the planned speed.
+#[derive(Debug)]
+pub struct PathFollowingLaw<'p> {
+    /// The law.
+    pub smc: PathFollowingSmc<f64>,
+    /// Closest point of the control point.
+    pub tracker: ClosestPointTracker<'p, f64>,
+    /// Look-ahead L_h, m.
+    pub look_ahead: f64,
+}
+
+impl CarLaw for PathFollowingLaw<'_> {
+    fn term_names(&self) -> &'static [&'static str] {
+        PathFollowingTerms::NAMES
+    }
+
+    #[inline]
+    fn step(&mut self, i: &CarLawInput) -> CarCommand {
+        let cp = control_point(&i.pose, self.look_ahead);
+        let point = self.tracker.update(cp.x, cp.y);
+        let o = self.smc.step(
+            &PathFollowingInput {
+                point,
+                pose: i.pose,
+                speed: i.speed,
+                steering: i.steering,
+                accel: i.reference.accel_long,
+            },
+            i.dt,
+        );
+        CarCommand {
+            steering: o.steering,
+            speed: i.reference.v,
+            terms: PathFollowingTerms::values(&o),
+        }
+    }
+
+    fn metric_frame(&self) -> MetricFrame {
+        MetricFrame::Path {
+            look_ahead: self.look_ahead,
+        }
+    }
+}
+
+impl CarLawSpec for PathFollowingConfig {
+    fn wheelbase(&self) -> f64 {
+        self.wheelbase
+    }
+    fn validate(&self) -> Result<(), ConfigError> {
+        PathFollowingConfig::validate(self)
+    }
+    fn build<'p>(&self, ctx: &CarContext<'p>) -> Result<Box<dyn CarLaw + 'p>, SimError> {
+        let smc = PathFollowingSmc::new(self)?;
+        let mut tracker = ctx.plan.tracker();
+        let cp = control_point(&ctx.start, self.look_ahead);
+        tracker.relocate(cp.x, cp.y);
+        Ok(Box::new(PathFollowingLaw {
+            smc,
+            tracker,
+            look_ahead: self.look_ahead,
+        }))
+    }
+}
+
+/// Builds the car law of `spec`.
+pub fn car_law<'p>(
+    spec: &ControllerSpec,
+    ctx: &CarContext<'p>,
+) -> Result<Box<dyn CarLaw + 'p>, SimError> {
+    match spec.car_law() {
+        Some(law) => law.build(ctx),
+        None => Err(SimError::invalid(
+            "controller.kind",
+            format!("{} is not a car law", spec.kind()),
+        )),
     }
 }
 
@@ -357,7 +365,7 @@ pub struct AgvLawInput<'m> {
 
 /// What an AGV law commands.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct AgvLawOutput {
+pub struct AgvCommand {
     /// Motor torques (right, left), N m.
     pub torque: (f64, f64),
     /// Velocity reference the inner loop tracked, m/s.
@@ -366,9 +374,43 @@ pub struct AgvLawOutput {
     pub ref_phi_dot: f64,
     /// Direction-angle reference, rad.
     pub ref_phi: f64,
-    /// Terms named by [`CONTROLLER_FIELDS_AGV`].
-    pub terms: [f64; TERMS],
+    /// Terms named by [`AgvLaw::term_names`].
+    pub terms: Terms,
 }
+
+/// A control law for the AGV: references and measurements in, wheel torques out.
+pub trait AgvLaw: core::fmt::Debug {
+    /// Names of the logged terms, in the order of [`AgvCommand::terms`].
+    fn term_names(&self) -> &'static [&'static str];
+    /// One step. Never fails; allocation-free.
+    fn step(&mut self, input: &AgvLawInput<'_>) -> AgvCommand;
+}
+
+logged_terms!(
+    /// `/controller` fields of Soysal's laws.
+    pub AgvSmcTerms: CmsmcOutput<f64, 2>, |o| {
+        eps_v = o.eps[0],
+        eps_phi = o.eps[1],
+        u_eq_right = o.u_equivalent[0],
+        u_eq_left = o.u_equivalent[1],
+        u_sw_right = o.u_switching[0],
+        u_sw_left = o.u_switching[1],
+    }
+);
+
+logged_terms!(
+    /// `/controller` fields of the cascade: the inner loop's, then the outer loop's surfaces.
+    pub CascadeTerms: (CmsmcOutput<f64, 2>, CascadeOuterOutput<f64>), |o| {
+        eps_v = o.0.eps[0],
+        eps_phi = o.0.eps[1],
+        u_eq_right = o.0.u_equivalent[0],
+        u_eq_left = o.0.u_equivalent[1],
+        u_sw_right = o.0.u_switching[0],
+        u_sw_left = o.0.u_switching[1],
+        outer_s1 = o.1.tracking.s1,
+        outer_s2 = o.1.tracking.s2,
+    }
+);
 
 /// The AGV laws' sliding-variable slope G = [1 0 0; 0 1 lambda] (states v, phi', phi).
 pub fn agv_g(lambda: f64) -> [[f64; 3]; 2] {
@@ -377,200 +419,205 @@ pub fn agv_g(lambda: f64) -> [[f64; 3]; 2] {
 
 /// The core configuration of Soysal's laws for the AGV: G, the model's B at the controller's
 /// nominal mass, D, rho, the period and the drive's torque limit.
-pub fn agv_config(sc: &Scenario, cfg: &AgvConfig, switching: Switching) -> CmsmcConfig<2, 3> {
-    let spec = &sc.controller;
+pub fn agv_config(spec: &AgvSmcConfig, cfg: &AgvConfig, period_s: f64) -> CmsmcConfig<2, 3> {
     let model = AgvModel::new(cfg, spec.nominal_mass_kg);
     CmsmcConfig {
         g: agv_g(spec.lambda),
         b: model.input_matrix(),
         d: spec.d,
         rho: spec.rho,
-        period: sc.period_s,
+        period: period_s,
         u_max: [cfg.torque_limit_nm; 2],
-        switching,
+        switching: Switching::Sign,
         max_condition: 1e6,
     }
 }
 
-/// An AGV law.
-#[derive(Debug)]
-pub enum AgvLaw {
-    /// Soysal's continuous-mode SMC on the velocity and direction references.
-    Cmsmc {
-        /// The law.
-        smc: Cmsmc<f64, 2, 3>,
-        /// v_r(t), phi_r(t).
-        reference: AgvReferenceSpec,
-    },
-    /// The discontinuous law of Eqs. 21-22 with the nominal model's equivalent control.
-    Switching {
-        /// The law.
-        smc: SwitchingSmc<f64, 2, 3>,
-        /// v_r(t), phi_r(t).
-        reference: AgvReferenceSpec,
-        /// The controller's model (nominal mass).
-        model: AgvModel,
-        /// lambda of G.
-        lambda: f64,
-    },
-    /// Tracking SMC (outer: v_c, w_c) over the continuous-mode SMC (inner: torques).
-    Cascade {
-        /// Outer loop.
-        outer: TrackingSmc<f64>,
-        /// Inner loop.
-        inner: Cmsmc<f64, 2, 3>,
-        /// Virtual wheelbase of the outer law, m: w_c = v_c tan(phi_c) / l.
-        wheelbase: f64,
-        /// Direction reference of the inner loop: the integral of w_c, rad.
-        phi_ref: f64,
-        /// The last virtual steering command, rad.
-        last_steering: f64,
-        /// False until the first step.
-        started: bool,
-    },
-}
-
-impl AgvLaw {
-    /// Builds the law of `sc.controller` for the AGV.
-    pub fn new(sc: &Scenario, cfg: &AgvConfig, plan: Option<&Plan>) -> Result<Self, SimError> {
-        let spec = &sc.controller;
-        let err = |e: cybercar_core::control::ConfigError| SimError::Controller(e.to_string());
-        let reference = || {
-            sc.reference
-                .ok_or_else(|| SimError::invalid("reference", "this AGV law needs [reference]"))
-        };
-        match spec.kind {
-            ControllerKind::Cmsmc => Ok(AgvLaw::Cmsmc {
-                smc: Cmsmc::new(&agv_config(sc, cfg, Switching::Sign)).map_err(err)?,
-                reference: reference()?,
-            }),
-            ControllerKind::SwitchingSmc => Ok(AgvLaw::Switching {
-                smc: SwitchingSmc::new(&agv_config(sc, cfg, Switching::Sign)).map_err(err)?,
-                reference: reference()?,
-                model: AgvModel::new(cfg, spec.nominal_mass_kg),
-                lambda: spec.lambda,
-            }),
-            ControllerKind::Cascade => {
-                if plan.is_none() {
-                    return Err(SimError::invalid("path", "the cascade needs a [path]"));
-                }
-                let wheelbase = DEFAULT_WHEELBASE_M;
-                let outer =
-                    TrackingSmc::new(&tracking_config(spec, wheelbase, CarLimits::default()))
-                        .map_err(err)?;
-                Ok(AgvLaw::Cascade {
-                    outer,
-                    inner: Cmsmc::new(&agv_config(sc, cfg, Switching::Sign)).map_err(err)?,
-                    wheelbase,
-                    phi_ref: 0.0,
-                    last_steering: 0.0,
-                    started: false,
-                })
-            }
-            k => Err(SimError::invalid(
-                "controller.kind",
-                format!("{k:?} is not an AGV law"),
-            )),
-        }
-    }
-
-    /// One step. Allocation-free.
-    #[inline]
-    pub fn step(&mut self, i: &AgvLawInput<'_>) -> AgvLawOutput {
-        let m = i.measurement;
-        let x = [m.v, m.phi_dot, m.phi];
-        match self {
-            AgvLaw::Cmsmc { smc, reference } => {
-                let (v, _, _) = reference.velocity.eval(i.t);
-                let (phi, phi_dot, _) = reference.direction.eval(i.t);
-                let o = smc.step(&CmsmcInput {
-                    reference: [v, phi_dot, phi],
-                    state: x,
-                });
-                agv_output(&o, v, phi_dot, phi, [0.0, 0.0])
-            }
-            AgvLaw::Switching {
-                smc,
-                reference,
-                model,
-                lambda,
-            } => {
-                let (v, v_dot, _) = reference.velocity.eval(i.t);
-                let (phi, phi_dot, phi_ddot) = reference.direction.eval(i.t);
-                let f = model.drift(x);
-                let o = smc.step(&SwitchingSmcInput {
-                    reference: [v, phi_dot, phi],
-                    state: x,
-                    reference_rate: [v_dot, phi_ddot + *lambda * phi_dot],
-                    drift: [f[0], f[1] + *lambda * f[2]],
-                });
-                agv_output(&o, v, phi_dot, phi, [0.0, 0.0])
-            }
-            AgvLaw::Cascade {
-                outer,
-                inner,
-                wheelbase,
-                phi_ref,
-                last_steering,
-                started,
-            } => {
-                let Some(r) = i.trajectory else {
-                    return AgvLawOutput::default();
-                };
-                if !*started {
-                    *phi_ref = m.phi;
-                    *started = true;
-                }
-                // The outer law's "measured steering" is the virtual wheel angle that gives the
-                // measured yaw rate: atan(l phi' / v), held at the last command near standstill.
-                let steering = if m.v > 0.05 {
-                    (*wheelbase * m.phi_dot / m.v).atan()
-                } else {
-                    *last_steering
-                };
-                let o = outer.step(
-                    &TrackingInput {
-                        reference: r,
-                        pose: i.pose,
-                        speed: m.v,
-                        steering,
-                    },
-                    i.dt,
-                );
-                *last_steering = o.steering;
-                let w_c = o.speed * o.steering.tan() / *wheelbase;
-                *phi_ref += w_c * i.dt;
-                let inner_out = inner.step(&CmsmcInput {
-                    reference: [o.speed, w_c, *phi_ref],
-                    state: x,
-                });
-                agv_output(&inner_out, o.speed, w_c, *phi_ref, [o.s1, o.s2])
-            }
-        }
-    }
-}
-
-fn agv_output(
-    o: &CmsmcOutput<f64, 2>,
-    v: f64,
-    phi_dot: f64,
-    phi: f64,
-    outer: [f64; 2],
-) -> AgvLawOutput {
-    AgvLawOutput {
+fn command(o: &CmsmcOutput<f64, 2>, v: f64, phi_dot: f64, phi: f64, terms: Terms) -> AgvCommand {
+    AgvCommand {
         torque: (o.u[0], o.u[1]),
         ref_v: v,
         ref_phi_dot: phi_dot,
         ref_phi: phi,
-        terms: [
-            o.eps[0],
-            o.eps[1],
-            o.u_equivalent[0],
-            o.u_equivalent[1],
-            o.u_switching[0],
-            o.u_switching[1],
-            outer[0],
-            outer[1],
-        ],
+        terms,
+    }
+}
+
+/// Soysal's continuous-mode SMC on the velocity and direction references.
+#[derive(Debug)]
+pub struct CmsmcLaw {
+    /// The law.
+    pub smc: Cmsmc<f64, 2, 3>,
+    /// v_r(t), phi_r(t).
+    pub reference: AgvReferenceSpec,
+}
+
+impl AgvLaw for CmsmcLaw {
+    fn term_names(&self) -> &'static [&'static str] {
+        AgvSmcTerms::NAMES
+    }
+
+    #[inline]
+    fn step(&mut self, i: &AgvLawInput<'_>) -> AgvCommand {
+        let m = i.measurement;
+        let (v, _, _) = self.reference.velocity.eval(i.t);
+        let (phi, phi_dot, _) = self.reference.direction.eval(i.t);
+        let o = self.smc.step(&CmsmcInput {
+            reference: [v, phi_dot, phi],
+            state: [m.v, m.phi_dot, m.phi],
+        });
+        command(&o, v, phi_dot, phi, AgvSmcTerms::values(&o))
+    }
+}
+
+/// The discontinuous law of Eqs. 21-22 with the nominal model's equivalent control.
+#[derive(Debug)]
+pub struct SwitchingLaw {
+    /// The law.
+    pub smc: SwitchingSmc<f64, 2, 3>,
+    /// v_r(t), phi_r(t).
+    pub reference: AgvReferenceSpec,
+    /// The controller's model (nominal mass).
+    pub model: AgvModel,
+    /// lambda of G.
+    pub lambda: f64,
+}
+
+impl AgvLaw for SwitchingLaw {
+    fn term_names(&self) -> &'static [&'static str] {
+        AgvSmcTerms::NAMES
+    }
+
+    #[inline]
+    fn step(&mut self, i: &AgvLawInput<'_>) -> AgvCommand {
+        let m = i.measurement;
+        let x = [m.v, m.phi_dot, m.phi];
+        let (v, v_dot, _) = self.reference.velocity.eval(i.t);
+        let (phi, phi_dot, phi_ddot) = self.reference.direction.eval(i.t);
+        let f = self.model.drift(x);
+        let lambda = self.lambda;
+        let o = self.smc.step(&SwitchingSmcInput {
+            reference: [v, phi_dot, phi],
+            state: x,
+            reference_rate: [v_dot, phi_ddot + lambda * phi_dot],
+            drift: [f[0], f[1] + lambda * f[2]],
+        });
+        command(&o, v, phi_dot, phi, AgvSmcTerms::values(&o))
+    }
+}
+
+/// std's atan and tan for the cascade's virtual steering: the cascade's results (and the golden
+/// file's AGV metrics) were computed with them before the outer loop moved into the core, whose
+/// f64 functions are libm's (equal to a last bit or so).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StdTrig;
+
+impl SteeringTrig<f64> for StdTrig {
+    #[inline]
+    fn atan(x: f64) -> f64 {
+        x.atan()
+    }
+    #[inline]
+    fn tan(x: f64) -> f64 {
+        x.tan()
+    }
+}
+
+/// The core's cascade outer loop (v_c, w_c and the direction reference) over the continuous-mode
+/// SMC (torques).
+#[derive(Debug)]
+pub struct CascadeLaw {
+    /// Outer loop.
+    pub outer: CascadeOuter<f64, StdTrig>,
+    /// Inner loop.
+    pub inner: Cmsmc<f64, 2, 3>,
+}
+
+impl AgvLaw for CascadeLaw {
+    fn term_names(&self) -> &'static [&'static str] {
+        CascadeTerms::NAMES
+    }
+
+    #[inline]
+    fn step(&mut self, i: &AgvLawInput<'_>) -> AgvCommand {
+        let Some(r) = i.trajectory else {
+            return AgvCommand::default();
+        };
+        let m = i.measurement;
+        let outer = self.outer.step(
+            &CascadeOuterInput {
+                reference: r,
+                pose: i.pose,
+                speed: m.v,
+                yaw_rate: m.phi_dot,
+                heading: m.phi,
+            },
+            i.dt,
+        );
+        let inner = self.inner.step(&CmsmcInput {
+            reference: [outer.speed, outer.turn_rate, outer.direction],
+            state: [m.v, m.phi_dot, m.phi],
+        });
+        let terms = CascadeTerms::values(&(inner, outer));
+        command(&inner, outer.speed, outer.turn_rate, outer.direction, terms)
+    }
+}
+
+/// Builds the AGV law of `sc.controller` for the AGV `cfg`; `plan` is the cascade's trajectory.
+pub fn agv_law(
+    sc: &Scenario,
+    cfg: &AgvConfig,
+    plan: Option<&Plan>,
+) -> Result<Box<dyn AgvLaw>, SimError> {
+    let reference = || {
+        sc.reference
+            .ok_or_else(|| SimError::invalid("reference", "this AGV law needs [reference]"))
+    };
+    match &sc.controller {
+        ControllerSpec::Cmsmc(spec) => Ok(Box::new(CmsmcLaw {
+            smc: Cmsmc::new(&agv_config(spec, cfg, sc.period_s))?,
+            reference: reference()?,
+        })),
+        ControllerSpec::SwitchingSmc(spec) => Ok(Box::new(SwitchingLaw {
+            smc: SwitchingSmc::new(&agv_config(spec, cfg, sc.period_s))?,
+            reference: reference()?,
+            model: AgvModel::new(cfg, spec.nominal_mass_kg),
+            lambda: spec.lambda,
+        })),
+        ControllerSpec::Cascade(spec) => {
+            if plan.is_none() {
+                return Err(SimError::invalid("path", "the cascade needs a [path]"));
+            }
+            Ok(Box::new(CascadeLaw {
+                outer: CascadeOuter::new(&spec.outer)?,
+                inner: Cmsmc::new(&agv_config(&spec.inner, cfg, sc.period_s))?,
+            }))
+        }
+        other => Err(SimError::invalid(
+            "controller.kind",
+            format!("{} is not an AGV law", other.kind()),
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_values_come_from_one_list() {
+        let o = TrackingOutput {
+            s1: 1.0,
+            s2: 2.0,
+            law_weight: 8.0,
+            ..TrackingOutput::default()
+        };
+        let v = TrackingTerms::values(&o);
+        let at = |n: &str| v[TrackingTerms::NAMES.iter().position(|x| *x == n).unwrap()];
+        assert_eq!((at("s1"), at("s2"), at("law_weight")), (1.0, 2.0, 8.0));
+        assert_eq!(TrackingTerms::NAMES.len(), 8);
+        // Unused slots are zero (not logged: the channel has only NAMES.len() fields).
+        assert!(v[TrackingTerms::NAMES.len()..].iter().all(|x| *x == 0.0));
+        assert_eq!(CascadeTerms::NAMES[..6], *AgvSmcTerms::NAMES);
     }
 }

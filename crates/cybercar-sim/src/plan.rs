@@ -38,7 +38,7 @@ impl Plan {
             wheelbase,
             ..PlannerConfig::default()
         };
-        let trajectory = plan(&poses, &cfg).map_err(|e| SimError::Planner(e.to_string()))?;
+        let trajectory = plan(&poses, &cfg)?;
         let polyline = trajectory
             .path()
             .points(POLYLINE_STEP_M)

@@ -9,18 +9,21 @@
 //! received), `/errors` (the metric errors, on the true state), `/controller` (the law's terms).
 //! Metrics are computed on the true state, at every control step, whatever the log decimation.
 
-use cybercar_core::control::control_point;
-use cybercar_core::{wrap_angle, Pose, RefSample};
+use cybercar_core::control::{control_point, relative_pose_rotated};
+use cybercar_core::path::ClosestPointTracker;
+use cybercar_core::{wrap_angle, Pose};
 
 use crate::error::SimError;
-use crate::laws::{AgvLaw, AgvLawInput, CarLaw, CarLawInput, CONTROLLER_FIELDS_AGV, TERMS};
+use crate::laws::{
+    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, MAX_TERMS,
+};
 use crate::log::{Channel, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
 use crate::noise::InputNoise;
 use crate::plan::Plan;
 use crate::plants::agv::Agv;
 use crate::plants::bicycle::Bicycle;
-use crate::scenario::{ControllerKind, Scenario, MAX_STEPS};
+use crate::scenario::{LoadChange, Scenario, MAX_STEPS};
 
 /// Extra simulated time after the trajectory's end (default duration), s: lets errors settle.
 pub const SETTLE_S: f64 = 5.0;
@@ -138,7 +141,7 @@ pub const MAX_LOG_VALUES: usize = 50_000_000;
 const LOG_COLUMNS: usize = {
     let car = CAR_REFERENCE.len() + CAR_STATE.len() + CAR_COMMAND.len() + PATH_ERRORS.len();
     let agv = AGV_REFERENCE.len() + AGV_STATE.len() + AGV_COMMAND.len() + AGV_ERRORS.len();
-    1 + TERMS + if car > agv { car } else { agv }
+    1 + MAX_TERMS + if car > agv { car } else { agv }
 };
 
 /// The vehicle and its law. One per simulation, never moved in the loop: the size difference of
@@ -148,18 +151,18 @@ const LOG_COLUMNS: usize = {
 enum Rig<'p> {
     Car {
         plant: Bicycle,
-        law: CarLaw<'p>,
+        law: Box<dyn CarLaw + 'p>,
         /// Metric projection of the control point onto the path (path following only),
         /// independent of the law's own.
-        tracker: Option<cybercar_core::path::ClosestPointTracker<'p, f64>>,
+        tracker: Option<ClosestPointTracker<'p, f64>>,
         /// Metric projection of the rear axle (path following only).
-        rear: Option<cybercar_core::path::ClosestPointTracker<'p, f64>>,
+        rear: Option<ClosestPointTracker<'p, f64>>,
         /// Look-ahead of the control point, m.
         look_ahead: f64,
     },
     Agv {
         plant: Agv,
-        law: AgvLaw,
+        law: Box<dyn AgvLaw>,
         next_load: usize,
         last_speed: f64,
     },
@@ -171,6 +174,16 @@ pub struct Simulation<'p> {
     sc: Scenario,
     plan: Option<&'p Plan>,
     rig: Rig<'p>,
+    io: LoopIo,
+    k: u64,
+    steps: u64,
+    dt: f64,
+    log_countdown: usize,
+}
+
+/// What both vehicles' steps share: the input noise, the metrics, the log buffers, the period.
+#[derive(Debug)]
+struct LoopIo {
     noise: InputNoise,
     metrics: MetricsAccumulator,
     time: Vec<f64>,
@@ -179,10 +192,7 @@ pub struct Simulation<'p> {
     command: ChannelBuf,
     errors: ChannelBuf,
     controller: ChannelBuf,
-    k: u64,
-    steps: u64,
     dt: f64,
-    log_countdown: usize,
 }
 
 impl<'p> Simulation<'p> {
@@ -237,16 +247,25 @@ impl<'p> Simulation<'p> {
             .map(|p| Pose::new(p.x, p.y, p.theta))
             .or_else(|| plan.map(|p| p.sample(0.0).pose))
             .unwrap_or_default();
-        let path_following = sc.controller.kind == ControllerKind::PathFollowingSmc;
         let (rig, reference, state, command, errors, controller) = if let Some(car) = &sc.car {
             let plan = plan
                 .ok_or_else(|| SimError::invalid("path", "a car scenario needs a planned path"))?;
             let mut plant = Bicycle::new(car.wheelbase_m, car.actuators(), dt, sc.substeps)?;
             let r0 = plan.sample(0.0);
             plant.reset(start_pose, r0.v, 0.0);
-            let law = CarLaw::new(&sc, car, plan)?;
-            let fields = law.fields();
-            let look_ahead = sc.controller.look_ahead_m;
+            let law = car_law(
+                &sc.controller,
+                &CarContext {
+                    plan,
+                    start: start_pose,
+                    period_s: dt,
+                },
+            )?;
+            let fields = law.term_names();
+            let (path_following, look_ahead) = match law.metric_frame() {
+                MetricFrame::Trajectory => (false, 0.0),
+                MetricFrame::Path { look_ahead } => (true, look_ahead),
+            };
             let cp = control_point(&start_pose, look_ahead);
             let tracker = path_following.then(|| {
                 let mut t = plan.tracker();
@@ -284,7 +303,8 @@ impl<'p> Simulation<'p> {
             let cfg = sc.agv.ok_or_else(|| SimError::invalid("agv", "missing"))?;
             let mut plant = Agv::new(cfg, dt, sc.substeps)?;
             plant.reset(start_pose);
-            let law = AgvLaw::new(&sc, &cfg, plan)?;
+            let law = agv_law(&sc, &cfg, plan)?;
+            let fields = law.term_names();
             let cascade = plan.is_some();
             (
                 Rig::Agv {
@@ -301,7 +321,7 @@ impl<'p> Simulation<'p> {
                 ChannelBuf::new("/state", AGV_STATE, cap),
                 ChannelBuf::new("/command", AGV_COMMAND, cap),
                 ChannelBuf::new("/errors", &AGV_ERRORS[..if cascade { 5 } else { 2 }], cap),
-                ChannelBuf::new("/controller", CONTROLLER_FIELDS_AGV, cap),
+                ChannelBuf::new("/controller", fields, cap),
             )
         };
         let mut loads = sc.loads.clone();
@@ -312,14 +332,17 @@ impl<'p> Simulation<'p> {
             sc,
             plan,
             rig,
-            noise,
-            metrics,
-            time: Vec::with_capacity(cap),
-            reference,
-            state,
-            command,
-            errors,
-            controller,
+            io: LoopIo {
+                noise,
+                metrics,
+                time: Vec::with_capacity(cap),
+                reference,
+                state,
+                command,
+                errors,
+                controller,
+                dt,
+            },
             k: 0,
             steps,
             dt,
@@ -343,7 +366,6 @@ impl<'p> Simulation<'p> {
         if self.k >= self.steps {
             return false;
         }
-        let t = self.k as f64 * self.dt;
         // A countdown instead of k % decimation: no division in the loop.
         let log_now = self.log_countdown == 0;
         self.log_countdown = if log_now {
@@ -351,190 +373,46 @@ impl<'p> Simulation<'p> {
         } else {
             self.log_countdown - 1
         };
-        match &mut self.rig {
+        let t = self.k as f64 * self.dt;
+        let ok = match &mut self.rig {
             Rig::Car {
                 plant,
                 law,
                 tracker,
                 rear,
                 look_ahead,
-            } => {
-                let plan = match self.plan {
-                    Some(p) => p,
-                    None => return false,
-                };
-                let r = plan.sample(t);
-                let pose = plant.pose();
-                let (v, phi) = (plant.speed(), plant.steering());
-                let (mx, my, mth) = self.noise.measurement();
-                let meas = Pose::new(pose.x + mx, pose.y + my, wrap_angle(pose.theta + mth));
-                let out = law.step(&CarLawInput {
-                    t,
-                    reference: r,
-                    pose: meas,
-                    speed: v,
-                    steering: phi,
-                    dt: self.dt,
-                });
-                let (ns, nv) = self.noise.sample();
-                let (sa, va) = plant
-                    .actuators()
-                    .saturate(out.steering + ns, out.speed + nv);
-                let a_long = plant.actuators().acceleration(va);
-                let a_lat = v * plant.yaw_rate();
-                // Metric errors on the true pose: Eq. 13 against the virtual car (tracking), or
-                // Eq. 29 / 31 at the control point against its closest path point (path following,
-                // as Table 4 reports them), plus the rear axle's distance to the path.
-                let mut ye_rear = None;
-                let (xe, ye, the) = match tracker {
-                    Some(tr) => {
-                        let cp = control_point(&pose, *look_ahead);
-                        let p = tr.update(cp.x, cp.y);
-                        let off = tr.last().offset;
-                        if let Some(rt) = rear {
-                            rt.update(pose.x, pose.y);
-                            ye_rear = Some(rt.last().offset);
-                        }
-                        (None, off, wrap_angle(pose.theta - p.pose.theta))
-                    }
-                    None => {
-                        let (e_x, e_y, e_th) = tracking_error(&r, pose);
-                        (Some(e_x), e_y, e_th)
-                    }
-                };
-                self.metrics.add(&StepSample {
-                    t,
-                    xe,
-                    ye: Some(ye),
-                    theta_e: Some(the),
-                    accel_lat: Some(a_lat),
-                    accel_long: Some(a_long),
-                    steering_cmd: Some(out.steering),
-                    speed_cmd: Some(out.speed),
-                    ye_rear_axle: ye_rear,
-                    ..Default::default()
-                });
-                if log_now {
-                    self.time.push(t);
-                    let p = r.pose;
-                    self.reference.push(&[
-                        p.x,
-                        p.y,
-                        p.theta,
-                        r.v,
-                        r.w,
-                        r.curvature,
-                        r.accel_long,
-                        r.accel_lat,
-                        r.steering,
-                    ]);
-                    self.state.push(&[
-                        pose.x,
-                        pose.y,
-                        pose.theta,
-                        v,
-                        plant.yaw_rate(),
-                        phi,
-                        a_long,
-                        a_lat,
-                    ]);
-                    self.command
-                        .push(&[out.steering, out.speed, ns, nv, sa, va]);
-                    match xe {
-                        Some(x) => self.errors.push(&[x, ye, the]),
-                        None => self.errors.push(&[ye, the, ye_rear.unwrap_or(ye)]),
-                    }
-                    self.controller.push(&out.terms[..]);
+            } => match self.plan {
+                Some(plan) => {
+                    let mut car = CarStep {
+                        plant,
+                        law: law.as_mut(),
+                        tracker: tracker.as_mut(),
+                        rear: rear.as_mut(),
+                        look_ahead: *look_ahead,
+                    };
+                    car.step(plan, t, log_now, &mut self.io);
+                    true
                 }
-                plant.step(sa, va);
-            }
+                None => false,
+            },
             Rig::Agv {
                 plant,
                 law,
                 next_load,
                 last_speed,
             } => {
-                while let Some(l) = self.sc.loads.get(*next_load) {
-                    if l.time_s > t {
-                        break;
-                    }
-                    plant.set_mass(l.mass_kg);
-                    *next_load += 1;
-                }
-                let pose = plant.pose();
-                let (v, w) = (plant.speed(), plant.yaw_rate());
-                let m = plant.measurement();
-                let (mx, my, mth) = self.noise.measurement();
-                let meas_pose = Pose::new(pose.x + mx, pose.y + my, pose.theta + mth);
-                let r = self.plan.map(|p| p.sample(t));
-                let out = law.step(&AgvLawInput {
-                    t,
-                    trajectory: r,
-                    pose: meas_pose,
-                    measurement: m,
-                    model: plant.model(),
-                    dt: self.dt,
-                });
-                let mut dist = (0.0, 0.0);
-                for d in &self.sc.disturbances {
-                    let (a, b) = d.torque_at(t);
-                    dist.0 += a;
-                    dist.1 += b;
-                }
-                let a_long = (v - *last_speed) / self.dt;
-                *last_speed = v;
-                let (e_v, e_phi) = (out.ref_v - v, out.ref_phi - pose.theta);
-                let (xe, ye, the) = match &r {
-                    Some(r) => {
-                        let (a, b, c) = tracking_error(r, pose);
-                        (Some(a), Some(b), Some(c))
-                    }
-                    None => (None, None, None),
+                let mut agv = AgvStep {
+                    plant,
+                    law: law.as_mut(),
+                    next_load,
+                    last_speed,
                 };
-                let cascade = r.is_some();
-                self.metrics.add(&StepSample {
-                    t,
-                    xe,
-                    ye,
-                    theta_e: the,
-                    accel_lat: cascade.then_some(v * w),
-                    accel_long: cascade.then_some(if self.k == 0 { 0.0 } else { a_long }),
-                    torque_cmd: Some(out.torque),
-                    velocity_error: (!cascade).then_some(e_v),
-                    direction_error: (!cascade).then_some(e_phi),
-                    ..Default::default()
-                });
-                plant.step(out.torque.0, out.torque.1, dist);
-                if log_now {
-                    self.time.push(t);
-                    // Channels carry only the fields that exist (push drops the rest): no NaN fillers.
-                    let (rx, ry) = r.map_or((0.0, 0.0), |r| (r.pose.x, r.pose.y));
-                    self.reference
-                        .push(&[out.ref_v, out.ref_phi_dot, out.ref_phi, rx, ry]);
-                    self.state
-                        .push(&[pose.x, pose.y, pose.theta, v, w, m.v, m.phi_dot, m.phi]);
-                    let (ta, tb) = plant.applied_torques();
-                    self.command.push(&[
-                        out.torque.0,
-                        out.torque.1,
-                        ta,
-                        tb,
-                        dist.0,
-                        dist.1,
-                        out.ref_v,
-                        out.ref_phi_dot,
-                    ]);
-                    let none = 0.0;
-                    self.errors.push(&[
-                        e_v,
-                        e_phi,
-                        xe.unwrap_or(none),
-                        ye.unwrap_or(none),
-                        the.unwrap_or(none),
-                    ]);
-                    self.controller.push(&out.terms[..]);
-                }
+                agv.step(self.plan, &self.sc, t, self.k == 0, log_now, &mut self.io);
+                true
             }
+        };
+        if !ok {
+            return false;
         }
         self.k += 1;
         true
@@ -542,7 +420,8 @@ impl<'p> Simulation<'p> {
 
     /// The log of the run so far, with its metrics.
     pub fn finish(self) -> RunLog {
-        let metrics = self.metrics.finish();
+        let io = self.io;
+        let metrics = io.metrics.finish();
         let (planned_path, waypoints) = match self.plan {
             Some(p) => (p.polyline().to_vec(), p.waypoints().to_vec()),
             None => (Vec::new(), Vec::new()),
@@ -554,13 +433,13 @@ impl<'p> Simulation<'p> {
             } else {
                 VehicleKind::Car
             },
-            time: self.time,
+            time: io.time,
             channels: vec![
-                self.reference.into_channel(),
-                self.state.into_channel(),
-                self.command.into_channel(),
-                self.errors.into_channel(),
-                self.controller.into_channel(),
+                io.reference.into_channel(),
+                io.state.into_channel(),
+                io.command.into_channel(),
+                io.errors.into_channel(),
+                io.controller.into_channel(),
             ],
             planned_path,
             waypoints,
@@ -569,15 +448,219 @@ impl<'p> Simulation<'p> {
     }
 }
 
-/// The trajectory-tracking error of Eq. 13: (x_e, y_e) in the virtual car's frame, m, and theta_e
-/// wrapped, rad.
+/// The car's part of a step: plant, law and the metric projections.
+struct CarStep<'a, 'p> {
+    plant: &'a mut Bicycle,
+    law: &'a mut (dyn CarLaw + 'p),
+    tracker: Option<&'a mut ClosestPointTracker<'p, f64>>,
+    rear: Option<&'a mut ClosestPointTracker<'p, f64>>,
+    look_ahead: f64,
+}
+
+impl CarStep<'_, '_> {
+    /// Reference, law, noise, plant, metrics and log of one control period at `t` s.
+    #[inline]
+    fn step(&mut self, plan: &Plan, t: f64, log_now: bool, io: &mut LoopIo) {
+        let plant = &mut *self.plant;
+        let r = plan.sample(t);
+        let pose = plant.pose();
+        let (v, phi) = (plant.speed(), plant.steering());
+        let (mx, my, mth) = io.noise.measurement();
+        let meas = Pose::new(pose.x + mx, pose.y + my, wrap_angle(pose.theta + mth));
+        let out = self.law.step(&CarLawInput {
+            t,
+            reference: r,
+            pose: meas,
+            speed: v,
+            steering: phi,
+            dt: io.dt,
+        });
+        let (ns, nv) = io.noise.sample();
+        let (sa, va) = plant
+            .actuators()
+            .saturate(out.steering + ns, out.speed + nv);
+        let a_long = plant.actuators().acceleration(va);
+        let a_lat = v * plant.yaw_rate();
+        // Metric errors on the true pose: Eq. 13 against the virtual car (tracking), or
+        // Eq. 29 / 31 at the control point against its closest path point (path following,
+        // as Table 4 reports them), plus the rear axle's distance to the path.
+        let mut ye_rear = None;
+        let (xe, ye, the) = match self.tracker.as_deref_mut() {
+            Some(tr) => {
+                let cp = control_point(&pose, self.look_ahead);
+                let p = tr.update(cp.x, cp.y);
+                let off = tr.last().offset;
+                if let Some(rt) = self.rear.as_deref_mut() {
+                    rt.update(pose.x, pose.y);
+                    ye_rear = Some(rt.last().offset);
+                }
+                (None, off, wrap_angle(pose.theta - p.pose.theta))
+            }
+            None => {
+                let e = metric_error(&r.pose, &pose);
+                (Some(e.x), e.y, e.theta)
+            }
+        };
+        io.metrics.add(&StepSample {
+            t,
+            xe,
+            ye: Some(ye),
+            theta_e: Some(the),
+            accel_lat: Some(a_lat),
+            accel_long: Some(a_long),
+            steering_cmd: Some(out.steering),
+            speed_cmd: Some(out.speed),
+            ye_rear_axle: ye_rear,
+            ..Default::default()
+        });
+        if log_now {
+            io.time.push(t);
+            let p = r.pose;
+            io.reference.push(&[
+                p.x,
+                p.y,
+                p.theta,
+                r.v,
+                r.w,
+                r.curvature,
+                r.accel_long,
+                r.accel_lat,
+                r.steering,
+            ]);
+            io.state.push(&[
+                pose.x,
+                pose.y,
+                pose.theta,
+                v,
+                plant.yaw_rate(),
+                phi,
+                a_long,
+                a_lat,
+            ]);
+            io.command.push(&[out.steering, out.speed, ns, nv, sa, va]);
+            match xe {
+                Some(x) => io.errors.push(&[x, ye, the]),
+                None => io.errors.push(&[ye, the, ye_rear.unwrap_or(ye)]),
+            }
+            io.controller.push(&out.terms[..]);
+        }
+        plant.step(sa, va);
+    }
+}
+
+/// The AGV's part of a step: plant, law, load changes and the speed of the last step.
+struct AgvStep<'a> {
+    plant: &'a mut Agv,
+    law: &'a mut dyn AgvLaw,
+    next_load: &'a mut usize,
+    last_speed: &'a mut f64,
+}
+
+impl AgvStep<'_> {
+    /// Loads, law, disturbances, plant, metrics and log of one control period at `t` s.
+    #[inline]
+    fn step(
+        &mut self,
+        plan: Option<&Plan>,
+        sc: &Scenario,
+        t: f64,
+        first: bool,
+        log_now: bool,
+        io: &mut LoopIo,
+    ) {
+        let plant = &mut *self.plant;
+        apply_loads(plant, &sc.loads, self.next_load, t);
+        let pose = plant.pose();
+        let (v, w) = (plant.speed(), plant.yaw_rate());
+        let m = plant.measurement();
+        let (mx, my, mth) = io.noise.measurement();
+        let meas_pose = Pose::new(pose.x + mx, pose.y + my, pose.theta + mth);
+        let r = plan.map(|p| p.sample(t));
+        let out = self.law.step(&AgvLawInput {
+            t,
+            trajectory: r,
+            pose: meas_pose,
+            measurement: m,
+            model: plant.model(),
+            dt: io.dt,
+        });
+        let mut dist = (0.0, 0.0);
+        for d in &sc.disturbances {
+            let (a, b) = d.torque_at(t);
+            dist.0 += a;
+            dist.1 += b;
+        }
+        let a_long = (v - *self.last_speed) / io.dt;
+        *self.last_speed = v;
+        let (e_v, e_phi) = (out.ref_v - v, out.ref_phi - pose.theta);
+        let (xe, ye, the) = match &r {
+            Some(r) => {
+                let e = metric_error(&r.pose, &pose);
+                (Some(e.x), Some(e.y), Some(e.theta))
+            }
+            None => (None, None, None),
+        };
+        let cascade = r.is_some();
+        io.metrics.add(&StepSample {
+            t,
+            xe,
+            ye,
+            theta_e: the,
+            accel_lat: cascade.then_some(v * w),
+            accel_long: cascade.then_some(if first { 0.0 } else { a_long }),
+            torque_cmd: Some(out.torque),
+            velocity_error: (!cascade).then_some(e_v),
+            direction_error: (!cascade).then_some(e_phi),
+            ..Default::default()
+        });
+        plant.step(out.torque.0, out.torque.1, dist);
+        if log_now {
+            io.time.push(t);
+            // Channels carry only the fields that exist (push drops the rest): no NaN fillers.
+            let (rx, ry) = r.map_or((0.0, 0.0), |r| (r.pose.x, r.pose.y));
+            io.reference
+                .push(&[out.ref_v, out.ref_phi_dot, out.ref_phi, rx, ry]);
+            io.state
+                .push(&[pose.x, pose.y, pose.theta, v, w, m.v, m.phi_dot, m.phi]);
+            let (ta, tb) = plant.applied_torques();
+            io.command.push(&[
+                out.torque.0,
+                out.torque.1,
+                ta,
+                tb,
+                dist.0,
+                dist.1,
+                out.ref_v,
+                out.ref_phi_dot,
+            ]);
+            let none = 0.0;
+            io.errors.push(&[
+                e_v,
+                e_phi,
+                xe.unwrap_or(none),
+                ye.unwrap_or(none),
+                the.unwrap_or(none),
+            ]);
+            io.controller.push(&out.terms[..]);
+        }
+    }
+}
+
+/// The metrics' Eq. 13 on the true pose, with std's sin and cos of the reference heading (the
+/// golden file's values were computed with them; the core's f64 functions are libm's).
 #[inline]
-pub fn tracking_error(r: &RefSample<f64>, pose: Pose<f64>) -> (f64, f64, f64) {
-    let (s, c) = r.pose.theta.sin_cos();
-    let (dx, dy) = (pose.x - r.pose.x, pose.y - r.pose.y);
-    (
-        c * dx + s * dy,
-        -s * dx + c * dy,
-        wrap_angle(pose.theta - r.pose.theta),
-    )
+fn metric_error(desired: &Pose<f64>, actual: &Pose<f64>) -> Pose<f64> {
+    relative_pose_rotated(desired, desired.theta.sin_cos(), actual)
+}
+
+/// Applies the load changes due by `t` s (`loads` sorted by time; `next` the first not applied).
+#[inline]
+fn apply_loads(plant: &mut Agv, loads: &[LoadChange], next: &mut usize, t: f64) {
+    while let Some(l) = loads.get(*next) {
+        if l.time_s > t {
+            break;
+        }
+        plant.set_mass(l.mass_kg);
+        *next += 1;
+    }
 }

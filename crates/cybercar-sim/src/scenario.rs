@@ -24,8 +24,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use cybercar_core::control::{
+    CascadeOuterConfig, ConfigError, PathFollowingConfig, PolarConfig, TrackingConfig,
+};
+
 use crate::actuators::ActuatorConfig;
 use crate::error::{finite, non_negative, positive, SimError};
+use crate::laws::CarLawSpec;
 use crate::noise::NoiseConfig;
 use crate::plants::agv::{AgvConfig, Wheel};
 use crate::plants::bicycle::DEFAULT_WHEELBASE_M;
@@ -94,6 +99,9 @@ fn default_period() -> f64 {
 }
 fn default_one() -> usize {
     1
+}
+fn d_one() -> f64 {
+    1.0
 }
 
 /// A planar pose in the scenario file: m, m, rad.
@@ -165,158 +173,149 @@ impl CarSpec {
     }
 }
 
-/// Which control law drives the vehicle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerKind {
-    /// Solea & Nunes trajectory-tracking SMC (Eqs. 19-28), car.
-    TrackingSmc,
-    /// Solea & Nunes path-following SMC (Eq. 34, or Eq. 35 with `look_ahead_m` > 0), car.
-    PathFollowingSmc,
-    /// Polar-coordinate SMC baseline (Table 4 column G), car.
-    PolarSmc,
-    /// Soysal's continuous-mode SMC (Eq. 29), AGV.
-    Cmsmc,
-    /// The discontinuous law of Soysal Eqs. 21-22 (for the chattering comparison), AGV.
-    SwitchingSmc,
-    /// Tracking SMC (outer, v and w) cascaded with the continuous-mode SMC (inner, torques), AGV.
-    Cascade,
-}
-
-/// The switching function that replaces sgn in the laws.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SwitchingSpec {
-    /// The discontinuous sgn.
-    Sign,
-    /// sat(s) clipped at +-threshold (the paper's runs: +-0.5).
-    Saturation,
-    /// sat(s / threshold): a boundary layer of width threshold.
-    BoundaryLayer,
-}
-
-/// Controller and gains. Defaults are the papers' values; keys that a kind does not use are ignored.
+/// The controller: a table tagged by `kind` whose other keys are exactly the configuration of
+/// that law (the core's config struct for the car laws and the cascade's outer loop, the same
+/// names as the Python keyword arguments), every key defaulting to the law's documented default:
+/// `[controller]` with only `kind` runs the law with its defaults. Unknown keys are errors.
+///
+/// | kind | vehicle | keys |
+/// |---|---|---|
+/// | `tracking-smc` | car | [`TrackingConfig`] |
+/// | `path-following-smc` | car | [`PathFollowingConfig`] |
+/// | `polar-smc` | car | [`PolarConfig`] |
+/// | `cmsmc` | AGV | [`AgvSmcConfig`] |
+/// | `switching-smc` | AGV | [`AgvSmcConfig`] |
+/// | `cascade` | AGV with a path | [`CascadeConfig`] |
+///
+/// A car law's `wheelbase` is the controller's model of the car and must equal
+/// `car.wheelbase_m`; its `limits` are its own (the built-ins set `limits.steering_max` to the
+/// car's 1 rad actuator limit).
+///
+/// Adding a car law: a variant here (its config type, which implements
+/// [`crate::laws::CarLawSpec`]), its arms in [`ControllerSpec::car_law`] and
+/// [`ControllerSpec::kind`], and its name in [`CONTROLLER_KINDS`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// The law.
-    pub kind: ControllerKind,
-    /// Coupling gain k0 of y_e and theta_e (paper 0.05).
-    #[serde(default = "d_k0")]
-    pub k0: f64,
-    /// k1 of s1 (paper 0.25).
-    #[serde(default = "d_k1")]
-    pub k1: f64,
-    /// k2 of s2, and k of the path-following surface (paper 0.5).
-    #[serde(default = "d_k2")]
-    pub k2: f64,
-    /// p1 of the reaching law (paper 1).
-    #[serde(default = "d_one")]
-    pub p1: f64,
-    /// p2 of the reaching law (paper 1).
-    #[serde(default = "d_one")]
-    pub p2: f64,
-    /// q1 of the reaching law (paper 1).
-    #[serde(default = "d_one")]
-    pub q1: f64,
-    /// q2 of the reaching law (paper 1).
-    #[serde(default = "d_one")]
-    pub q2: f64,
-    /// Switching function replacing sgn in the reaching laws and in s2 (paper: "saturation with
-    /// +-0.5 thresholds", read as the boundary layer sat(s / 0.5), as the core's `Switching::PAPER`).
-    #[serde(default = "d_switching")]
-    pub switching: SwitchingSpec,
-    /// Threshold of the switching function (paper 0.5).
-    #[serde(default = "d_half")]
-    pub threshold: f64,
-    /// Look-ahead distance L_h of path following, m (0: Eq. 34; paper's case F: 1.5).
-    #[serde(default)]
-    pub look_ahead_m: f64,
-    /// Path following: include the path's own turn rate kappa ds/dt in theta_e' (the core's
-    /// `path_rotation`). The paper's Eq. 30 omits it (exact on straight lines only); default false.
-    #[serde(default)]
-    pub path_rotation: bool,
-    /// Polar SMC: gain g1 of the distance surface, 1/s (default k1's 0.25).
-    #[serde(default = "d_k1")]
-    pub g1: f64,
-    /// Polar SMC: gain g2 of the heading surface, 1/s (default k2's 0.5).
-    #[serde(default = "d_k2")]
-    pub g2: f64,
-    /// Polar SMC: the pole (x, y) of the polar coordinates, m (default the origin).
-    #[serde(default)]
-    pub pole: [f64; 2],
-    /// AGV laws: reaching rates D (velocity m/s^2, direction rad/s^2). Default (2.5, 5): with
-    /// rho, T D / rho = 0.25 at T = 5 ms, a 20 ms contraction inside the layer (stable below 2).
-    #[serde(default = "d_agv_d")]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum ControllerSpec {
+    /// Solea & Nunes trajectory-tracking SMC (Eqs. 19-28), car.
+    TrackingSmc(TrackingConfig),
+    /// Solea & Nunes path-following SMC (Eq. 34, or Eq. 35 with `look_ahead` > 0), car.
+    PathFollowingSmc(PathFollowingConfig),
+    /// Polar-coordinate SMC baseline (Table 4 column G), car.
+    PolarSmc(PolarConfig),
+    /// Soysal's continuous-mode SMC (Eq. 29), AGV.
+    Cmsmc(AgvSmcConfig),
+    /// The discontinuous law of Soysal Eqs. 21-22 (for the chattering comparison), AGV.
+    SwitchingSmc(AgvSmcConfig),
+    /// Tracking SMC (outer, v and w) cascaded with the continuous-mode SMC (inner, torques), AGV.
+    Cascade(CascadeConfig),
+}
+
+/// Every `kind` a `[controller]` table takes, in [`ControllerSpec`] order.
+pub const CONTROLLER_KINDS: &[&str] = &[
+    "tracking-smc",
+    "path-following-smc",
+    "polar-smc",
+    "cmsmc",
+    "switching-smc",
+    "cascade",
+];
+
+impl ControllerSpec {
+    /// The `kind` tag of this law.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ControllerSpec::TrackingSmc(_) => "tracking-smc",
+            ControllerSpec::PathFollowingSmc(_) => "path-following-smc",
+            ControllerSpec::PolarSmc(_) => "polar-smc",
+            ControllerSpec::Cmsmc(_) => "cmsmc",
+            ControllerSpec::SwitchingSmc(_) => "switching-smc",
+            ControllerSpec::Cascade(_) => "cascade",
+        }
+    }
+
+    /// The law of `kind` with its documented defaults (what `[controller]` with only `kind`
+    /// gives); `None` for an unknown kind.
+    pub fn default_for(kind: &str) -> Option<Self> {
+        let table = toml::Table::from_iter([("kind".to_string(), toml::Value::from(kind))]);
+        toml::Value::Table(table).try_into().ok()
+    }
+
+    /// The car law's configuration, if this is a car law.
+    pub fn car_law(&self) -> Option<&dyn CarLawSpec> {
+        match self {
+            ControllerSpec::TrackingSmc(c) => Some(c),
+            ControllerSpec::PathFollowingSmc(c) => Some(c),
+            ControllerSpec::PolarSmc(c) => Some(c),
+            ControllerSpec::Cmsmc(_)
+            | ControllerSpec::SwitchingSmc(_)
+            | ControllerSpec::Cascade(_) => None,
+        }
+    }
+
+    /// Whether this law drives the AGV (else the car).
+    pub fn is_agv_law(&self) -> bool {
+        self.car_law().is_none()
+    }
+
+    /// Whether the law follows a planned trajectory (the car laws and the cascade).
+    pub fn needs_path(&self) -> bool {
+        self.car_law().is_some() || matches!(self, ControllerSpec::Cascade(_))
+    }
+}
+
+/// Soysal's laws on the AGV (`cmsmc`, `switching-smc`, and the cascade's inner loop): the
+/// physical parameters the simulator turns into the core's [`CmsmcConfig`]
+/// (`cybercar_core::control::CmsmcConfig`): G from `lambda`, B from the AGV model at
+/// `nominal_mass_kg`, the period from `period_s`, the torque limit from `agv.torque_limit_nm`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgvSmcConfig {
+    /// Reaching rates D (velocity m/s^2, direction rad/s^2). Default (2.5, 5): with rho,
+    /// T D / rho = 0.25 at T = 5 ms, a 20 ms contraction inside the layer (stable below 2).
     pub d: [f64; 2],
-    /// AGV laws: boundary layers rho of Eq. 27 (velocity m/s, direction rad/s).
-    #[serde(default = "d_agv_rho")]
+    /// Boundary layers rho of Eq. 27 (velocity m/s, direction rad/s). Default (0.05, 0.1).
     pub rho: [f64; 2],
-    /// AGV laws: slope lambda of the direction surface eps2 = e_phi' + lambda e_phi, 1/s.
-    #[serde(default = "d_lambda")]
+    /// Slope lambda of the direction surface eps2 = e_phi' + lambda e_phi, 1/s. Default 5.
     pub lambda: f64,
-    /// AGV laws: the mass of the controller's model (GB, and f(x) of the switching law), kg.
-    /// Default 17 kg, the paper's AGV: a 30 kg run then tests robustness to the load.
-    #[serde(default = "d_nominal_mass")]
+    /// The mass of the controller's model (GB, and f(x) of the switching law), kg. Default 17 kg,
+    /// the paper's AGV: a 30 kg run then tests robustness to the load.
     pub nominal_mass_kg: f64,
 }
 
-fn d_k0() -> f64 {
-    0.05
-}
-fn d_k1() -> f64 {
-    0.25
-}
-fn d_k2() -> f64 {
-    0.5
-}
-fn d_one() -> f64 {
-    1.0
-}
-fn d_half() -> f64 {
-    0.5
-}
-fn d_switching() -> SwitchingSpec {
-    SwitchingSpec::BoundaryLayer
-}
-fn d_agv_d() -> [f64; 2] {
-    [2.5, 5.0]
-}
-fn d_agv_rho() -> [f64; 2] {
-    [0.05, 0.1]
-}
-fn d_nominal_mass() -> f64 {
-    17.0
-}
-fn d_lambda() -> f64 {
-    5.0
-}
-
-impl ControllerSpec {
-    /// The paper's gains for a kind.
-    pub fn paper(kind: ControllerKind) -> Self {
-        ControllerSpec {
-            kind,
-            k0: d_k0(),
-            k1: d_k1(),
-            k2: d_k2(),
-            p1: 1.0,
-            p2: 1.0,
-            q1: 1.0,
-            q2: 1.0,
-            switching: d_switching(),
-            threshold: d_half(),
-            look_ahead_m: 0.0,
-            path_rotation: false,
-            g1: d_k1(),
-            g2: d_k2(),
-            pole: [0.0, 0.0],
-            d: d_agv_d(),
-            rho: d_agv_rho(),
-            lambda: d_lambda(),
-            nominal_mass_kg: d_nominal_mass(),
+impl Default for AgvSmcConfig {
+    fn default() -> Self {
+        AgvSmcConfig {
+            d: [2.5, 5.0],
+            rho: [0.05, 0.1],
+            lambda: 5.0,
+            nominal_mass_kg: 17.0,
         }
     }
+}
+
+impl AgvSmcConfig {
+    /// Checks the ranges; errors name the key under `prefix` (e.g. `controller.`).
+    pub fn validate(&self, prefix: &str) -> Result<(), SimError> {
+        for i in 0..2 {
+            positive(&format!("{prefix}d[{i}]"), self.d[i])?;
+            positive(&format!("{prefix}rho[{i}]"), self.rho[i])?;
+        }
+        non_negative(&format!("{prefix}lambda"), self.lambda)?;
+        positive(&format!("{prefix}nominal_mass_kg"), self.nominal_mass_kg)?;
+        Ok(())
+    }
+}
+
+/// The AGV cascade: the core's outer loop (tracking SMC on a virtual car) and Soysal's
+/// continuous-mode SMC as the inner loop.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CascadeConfig {
+    /// The outer loop ([`CascadeOuterConfig`]: `tracking` and `min_speed`).
+    pub outer: CascadeOuterConfig,
+    /// The inner loop.
+    pub inner: AgvSmcConfig,
 }
 
 /// A scalar reference signal r(t) for the AGV.
@@ -512,7 +511,8 @@ fn parse_message(e: &toml::de::Error, text: &str) -> String {
     let what = e.message().trim_end().replace('\n', " ");
     match e.span() {
         Some(span) => {
-            let before = &text[..span.start.min(text.len())];
+            let start = refine_span(&what, text, span.start.min(text.len()));
+            let before = &text[..start];
             let line = before.matches('\n').count() + 1;
             let line_start = before.rfind('\n').map_or(0, |i| i + 1);
             let column = before.len() - line_start + 1;
@@ -531,6 +531,73 @@ fn parse_message(e: &toml::de::Error, text: &str) -> String {
         }
         None => what,
     }
+}
+
+/// Where the key an "unknown field `k`" message names is set, when the parser's span is the start
+/// of its table (internally tagged tables such as `[controller]` are buffered, so their errors
+/// point at the table): the first line of that table setting `k`, as a key or in an inline
+/// table. Otherwise `start` unchanged.
+fn refine_span(what: &str, text: &str, start: usize) -> usize {
+    if !text[start..].starts_with('[') {
+        return start;
+    }
+    if let Some(key) = what
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split('`').next())
+    {
+        let sets = |l: &str| {
+            l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        };
+        return find_in_table(text, start, key, sets);
+    }
+    // "invalid type: string "fast", expected f64": the line setting a key to that value.
+    let value = what.strip_prefix("invalid type: ").and_then(|r| {
+        let r = r.split(", expected").next()?;
+        match r.strip_prefix("string ") {
+            Some(q) => Some(q.to_string()),
+            None => Some(r.split('`').nth(1)?.to_string()),
+        }
+    });
+    match value {
+        Some(v) => {
+            let sets = |l: &str| {
+                l.split_once('=').is_some_and(|(_, rest)| {
+                    let rest = rest.trim_start();
+                    rest.starts_with(&v)
+                        && !rest[v.len()..].starts_with(|c: char| c.is_alphanumeric() || c == '.')
+                })
+            };
+            find_in_table(text, start, "", sets)
+        }
+        None => start,
+    }
+}
+
+/// The offset of the first line of the table starting at `start` that `sets` (as `key = ...`, or
+/// `key = ...` inside an inline table when `key` is not empty); else `start`.
+fn find_in_table(text: &str, start: usize, key: &str, sets: impl Fn(&str) -> bool) -> usize {
+    let mut offset = start;
+    for (i, line) in text[start..].split_inclusive('\n').enumerate() {
+        let l = line.trim_start();
+        if i > 0 && l.starts_with('[') {
+            break;
+        }
+        let indent = line.len() - l.len();
+        if sets(l) {
+            return offset + indent;
+        }
+        for sep in ["{ ", ", ", "{"].into_iter().filter(|_| !key.is_empty()) {
+            if let Some(p) = l.find(&format!("{sep}{key}")) {
+                let at = p + sep.len();
+                if sets(&l[at..]) {
+                    return offset + indent + at;
+                }
+            }
+        }
+        offset += line.len();
+    }
+    start
 }
 
 /// The 1-based line where a dotted parameter (`car.wheelbase_m`, `disturbances[0].torque_nm`,
@@ -578,6 +645,7 @@ impl Scenario {
         let s: Scenario = toml::from_str(text).map_err(|e| SimError::Parse {
             origin: origin.to_string(),
             message: parse_message(&e, text),
+            source: Some(Box::new(e)),
         })?;
         s.validate().map_err(|e| match e {
             SimError::InvalidParameter { name, reason } => {
@@ -610,7 +678,7 @@ impl Scenario {
         }
         let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
             path: name_or_path.to_string(),
-            reason: e.to_string(),
+            source: std::sync::Arc::new(e),
         })?;
         Scenario::from_toml(&text, name_or_path)
     }
@@ -650,22 +718,20 @@ impl Scenario {
             }
             _ => {}
         }
-        use ControllerKind::*;
-        let kind = self.controller.kind;
-        let car_law = matches!(kind, TrackingSmc | PathFollowingSmc | PolarSmc);
-        if self.car.is_some() && !car_law {
+        let kind = self.controller.kind();
+        if self.car.is_some() && self.controller.car_law().is_none() {
             return Err(SimError::invalid(
                 "controller.kind",
-                format!("{kind:?} drives the AGV; a [car] scenario needs tracking-smc, path-following-smc or polar-smc"),
+                format!("{kind} drives the AGV; a [car] scenario needs tracking-smc, path-following-smc or polar-smc"),
             ));
         }
-        if self.agv.is_some() && car_law {
+        if self.agv.is_some() && !self.controller.is_agv_law() {
             return Err(SimError::invalid(
                 "controller.kind",
-                format!("{kind:?} drives the car; an [agv] scenario needs cmsmc, switching-smc or cascade"),
+                format!("{kind} drives the car; an [agv] scenario needs cmsmc, switching-smc or cascade"),
             ));
         }
-        let needs_path = self.car.is_some() || kind == Cascade;
+        let needs_path = self.controller.needs_path();
         if needs_path {
             let p = self
                 .path
@@ -718,30 +784,7 @@ impl Scenario {
             finite("initial_pose.y", p.y)?;
             finite("initial_pose.theta", p.theta)?;
         }
-        let c = &self.controller;
-        for (n, v) in [
-            ("controller.k0", c.k0),
-            ("controller.k1", c.k1),
-            ("controller.k2", c.k2),
-            ("controller.p1", c.p1),
-            ("controller.p2", c.p2),
-            ("controller.q1", c.q1),
-            ("controller.q2", c.q2),
-            ("controller.look_ahead_m", c.look_ahead_m),
-            ("controller.g1", c.g1),
-            ("controller.g2", c.g2),
-            ("controller.pole[0]", c.pole[0].abs()),
-            ("controller.pole[1]", c.pole[1].abs()),
-            ("controller.lambda", c.lambda),
-        ] {
-            non_negative(n, v)?;
-        }
-        positive("controller.threshold", c.threshold)?;
-        positive("controller.nominal_mass_kg", c.nominal_mass_kg)?;
-        for i in 0..2 {
-            positive(&format!("controller.d[{i}]"), c.d[i])?;
-            positive(&format!("controller.rho[{i}]"), c.rho[i])?;
-        }
+        self.validate_controller()?;
         for (i, d) in self.disturbances.iter().enumerate() {
             non_negative(&format!("disturbances[{i}].start_s"), d.start_s)?;
             non_negative(&format!("disturbances[{i}].duration_s"), d.duration_s)?;
@@ -769,6 +812,45 @@ impl Scenario {
             "metrics.converge_direction_rad",
             self.metrics.converge_direction_rad,
         )?;
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// The controller's checks: its own configuration (errors named `controller.<key>`), and a
+    /// car law's wheelbase against the car's.
+    fn validate_controller(&self) -> Result<(), SimError> {
+        let named = |e: ConfigError| {
+            SimError::invalid(format!("controller.{}", e.parameter()), e.to_string())
+        };
+        match &self.controller {
+            ControllerSpec::Cmsmc(c) | ControllerSpec::SwitchingSmc(c) => {
+                c.validate("controller.")?
+            }
+            ControllerSpec::Cascade(c) => {
+                c.outer.validate().map_err(|e| {
+                    SimError::invalid(format!("controller.outer.{}", e.parameter()), e.to_string())
+                })?;
+                c.inner.validate("controller.inner.")?;
+            }
+            other => {
+                if let Some(law) = other.car_law() {
+                    law.validate().map_err(named)?;
+                }
+            }
+        }
+        if let (Some(law), Some(car)) = (self.controller.car_law(), &self.car) {
+            if law.wheelbase() != car.wheelbase_m {
+                return Err(SimError::invalid(
+                    "controller.wheelbase",
+                    format!(
+                        "the controller's model of the car ({} m) differs from car.wheelbase_m ({} m); set both",
+                        law.wheelbase(),
+                        car.wheelbase_m
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -823,9 +905,93 @@ mod tests {
             e.contains("`period_s`") && e.contains("> 0") && e.contains("t, line 4"),
             "{e}"
         );
-        let bad = base.replace("kind = \"tracking-smc\"", "kind = \"cmsmc\"");
+        let bad = base.replace("limits = { steering_max = 1.0 }", "");
+        let bad = bad.replace("kind = \"tracking-smc\"", "kind = \"cmsmc\"");
         let e = Scenario::from_toml(&bad, "t").unwrap_err().to_string();
         assert!(e.contains("controller.kind"), "{e}");
+    }
+
+    /// A car and an AGV scenario with `[controller]` holding only `kind`.
+    fn kind_only(kind: &str) -> String {
+        let vehicle = if ControllerSpec::default_for(kind).unwrap().is_agv_law() {
+            "[agv]\n[reference]\nvelocity = { kind = \"constant\", offset = 0.3 }\ndirection = { kind = \"constant\" }\n"
+        } else {
+            "[car]\n"
+        };
+        format!(
+            "name = \"k\"\n[path]\nbuiltin = \"solea\"\n{vehicle}[controller]\nkind = \"{kind}\"\n"
+        )
+    }
+
+    #[test]
+    fn every_kind_runs_from_only_its_kind_with_the_core_defaults() {
+        use cybercar_core::control::{CascadeOuterConfig, PathFollowingConfig, PolarConfig};
+        for kind in CONTROLLER_KINDS {
+            let s = Scenario::from_toml(&kind_only(kind), "t")
+                .unwrap_or_else(|e| panic!("{kind}: {e}"));
+            assert_eq!(s.controller.kind(), *kind);
+            let want = match *kind {
+                "tracking-smc" => ControllerSpec::TrackingSmc(TrackingConfig::default()),
+                "path-following-smc" => {
+                    ControllerSpec::PathFollowingSmc(PathFollowingConfig::default())
+                }
+                "polar-smc" => ControllerSpec::PolarSmc(PolarConfig::default()),
+                "cmsmc" => ControllerSpec::Cmsmc(AgvSmcConfig::default()),
+                "switching-smc" => ControllerSpec::SwitchingSmc(AgvSmcConfig::default()),
+                "cascade" => ControllerSpec::Cascade(CascadeConfig {
+                    outer: CascadeOuterConfig::default(),
+                    inner: AgvSmcConfig::default(),
+                }),
+                other => panic!("untested kind {other}"),
+            };
+            assert_eq!(s.controller, want, "{kind}");
+            assert_eq!(ControllerSpec::default_for(kind), Some(want));
+        }
+        assert_eq!(ControllerSpec::default_for("pid"), None);
+    }
+
+    #[test]
+    fn a_key_of_another_law_is_an_error_with_its_line() {
+        // `k2` is the tracking law's, not path following's (whose slope is `k`).
+        let text = kind_only("path-following-smc") + "k0 = 0.05\nk2 = 0.5\n";
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(
+            e.contains("line 8, column 1") && e.contains("`k2`") && e.contains("`k`"),
+            "{e}"
+        );
+        // In an inline table: the column of the key (1-based: "gains1 = { q = 1, p = 1, " is 25).
+        let text = kind_only("tracking-smc") + "gains1 = { q = 1, p = 1, pp = 2.0 }\n";
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(e.contains("line 7, column 26") && e.contains("`pp`"), "{e}");
+        // A mistyped value names its key.
+        let text = kind_only("tracking-smc") + "k1 = \"fast\"\n";
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(e.contains("line 7") && e.contains("`k1`"), "{e}");
+    }
+
+    #[test]
+    fn controller_ranges_name_the_key_and_its_line() {
+        let text = kind_only("tracking-smc") + "k1 = -1.0\n";
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(
+            e.contains("`controller.k1`") && e.contains("t, line 7"),
+            "{e}"
+        );
+        let text = kind_only("cmsmc") + "rho = [0.05, 0.0]\n";
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(e.contains("`controller.rho[1]`"), "{e}");
+    }
+
+    #[test]
+    fn the_controllers_wheelbase_must_be_the_cars() {
+        let text = kind_only("polar-smc").replace("[car]\n", "[car]\nwheelbase_m = 2.5\n");
+        let e = Scenario::from_toml(&text, "t").unwrap_err();
+        assert!(
+            matches!(&e, SimError::InvalidParameter { name, .. } if name == "controller.wheelbase"),
+            "{e}"
+        );
+        let ok = text + "wheelbase = 2.5\n";
+        assert!(Scenario::from_toml(&ok, "t").is_ok());
     }
 
     #[test]

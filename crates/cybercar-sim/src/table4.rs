@@ -150,9 +150,8 @@ pub fn run_cases(seed: Option<u64>) -> Result<BTreeMap<String, Metrics>, SimErro
         handles
             .into_iter()
             .map(|h| {
-                h.join().unwrap_or_else(|_| {
-                    Err(SimError::Controller("a case's thread panicked".into()))
-                })
+                h.join()
+                    .unwrap_or_else(|_| Err(SimError::Worker("a case's thread panicked".into())))
             })
             .collect()
     });

@@ -8,6 +8,7 @@ use core::fmt;
 /// Configurations are validated once, in `f64`, when a controller is built; the step itself never
 /// fails.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ConfigError {
     /// The parameter is NaN or infinite.
     NotFinite {
@@ -82,6 +83,22 @@ impl fmt::Display for ConfigError {
 }
 
 impl core::error::Error for ConfigError {}
+
+impl ConfigError {
+    /// The name of the parameter at fault, as in the config struct (the lower one for
+    /// [`ConfigError::LimitsOrder`]).
+    pub fn parameter(&self) -> &'static str {
+        match *self {
+            ConfigError::NotFinite { parameter }
+            | ConfigError::NotPositive { parameter }
+            | ConfigError::Negative { parameter }
+            | ConfigError::OutOfRange { parameter, .. }
+            | ConfigError::Singular { parameter }
+            | ConfigError::IllConditioned { parameter, .. } => parameter,
+            ConfigError::LimitsOrder { lower, .. } => lower,
+        }
+    }
+}
 
 /// Checks that `v` is finite and > 0.
 pub(crate) fn positive(parameter: &'static str, v: f64) -> Result<f64, ConfigError> {

@@ -8,7 +8,7 @@ use crate::scalar::Real;
 /// The trajectory-tracking error of Eq. 13: the actual pose minus the desired one, rotated into the
 /// desired ("virtual car") frame, with its time derivatives (Eq. 14).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TrackingError<S> {
+pub struct TrackingDeviation<S> {
     /// Longitudinal error x_e, m (positive: the car is ahead of the virtual car).
     pub x: S,
     /// Lateral error y_e, m (positive: the car is left of the virtual car).
@@ -23,7 +23,7 @@ pub struct TrackingError<S> {
     pub theta_dot: S,
 }
 
-impl<S: Real> TrackingError<S> {
+impl<S: Real> TrackingDeviation<S> {
     /// Eq. 13 and 14. `desired`: virtual car pose; `actual`: rear-axle pose; `v_d`, `w_d`: desired
     /// speed (m/s) and turn rate (rad/s); `v_r`, `w_r`: actual speed and turn rate
     /// (w_r = v_r tan(phi_r) / l).
@@ -32,28 +32,65 @@ impl<S: Real> TrackingError<S> {
     /// same thing without a wheelbase.
     #[inline]
     pub fn new(desired: &Pose<S>, actual: &Pose<S>, v_d: S, w_d: S, v_r: S, w_r: S) -> Self {
-        let (sin_d, cos_d) = desired.theta.sin_cos();
-        let dx = actual.x - desired.x;
-        let dy = actual.y - desired.y;
-        let x = cos_d * dx + sin_d * dy;
-        let y = -sin_d * dx + cos_d * dy;
-        let theta = wrap_angle(actual.theta - desired.theta);
+        Self::with_trig(desired, actual, v_d, w_d, v_r, w_r).0
+    }
+
+    /// [`TrackingDeviation::new`], also returning sin(theta_e) and cos(theta_e): the laws need
+    /// them too, and a second sin_cos of the same angle was a fifth of the tracking step's time
+    /// (libm calls are opaque to the optimiser, so it was not merged).
+    #[inline]
+    pub fn with_trig(
+        desired: &Pose<S>,
+        actual: &Pose<S>,
+        v_d: S,
+        w_d: S,
+        v_r: S,
+        w_r: S,
+    ) -> (Self, S, S) {
+        let Pose { x, y, theta } = relative_pose(desired, actual);
         let (sin_e, cos_e) = theta.sin_cos();
-        TrackingError {
+        let e = TrackingDeviation {
             x,
             y,
             theta,
             x_dot: -v_d + v_r * cos_e + y * w_d,
             y_dot: v_r * sin_e - x * w_d,
             theta_dot: w_r - w_d,
-        }
+        };
+        (e, sin_e, cos_e)
+    }
+}
+
+/// Eq. 13 without the rates: `actual` expressed in `desired`'s frame, (x_e, y_e) in m and
+/// theta_e = theta_actual - theta_desired wrapped to (-pi, pi], rad.
+#[inline]
+pub fn relative_pose<S: Real>(desired: &Pose<S>, actual: &Pose<S>) -> Pose<S> {
+    relative_pose_rotated(desired, desired.theta.sin_cos(), actual)
+}
+
+/// [`relative_pose`] with sin and cos of the desired heading given (`trig` = (sin, cos) of
+/// `desired.theta`): for a caller that has them, or that computes them with its platform's
+/// functions (std's can differ from libm's in the last bit). The one place Eq. 13 is coded.
+#[inline]
+pub fn relative_pose_rotated<S: Real>(
+    desired: &Pose<S>,
+    trig: (S, S),
+    actual: &Pose<S>,
+) -> Pose<S> {
+    let (sin_d, cos_d) = trig;
+    let dx = actual.x - desired.x;
+    let dy = actual.y - desired.y;
+    Pose {
+        x: cos_d * dx + sin_d * dy,
+        y: -sin_d * dx + cos_d * dy,
+        theta: wrap_angle(actual.theta - desired.theta),
     }
 }
 
 /// The path-following error of Eq. 29 (control point on the rear axle) or of its look-ahead form
 /// Eq. 31 (control point `look_ahead` m ahead along the heading).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PathError<S> {
+pub struct PathDeviation<S> {
     /// Lateral error y_e of the control point, m (positive: left of the path).
     pub y: S,
     /// Orientation error theta_e = theta_r - theta_d, rad, wrapped to (-pi, pi].
@@ -61,13 +98,13 @@ pub struct PathError<S> {
     /// dy_e/dt, m/s (exact for the closest point: v sin(theta_e) + L_h w_r cos(theta_e)).
     pub y_dot: S,
     /// dtheta_e/dt = w_r - dtheta_d/dt, rad/s (Eq. 30 and 31 drop dtheta_d/dt; see
-    /// [`PathError::new`]).
+    /// [`PathDeviation::new`]).
     pub theta_dot: S,
     /// Along-path speed of the control point's foot point, ds/dt, m/s.
     pub s_dot: S,
 }
 
-impl<S: Real> PathError<S> {
+impl<S: Real> PathDeviation<S> {
     /// Eq. 29 (`look_ahead` = 0) or 31. `point` is the path point closest to the control point
     /// (x_r + L_h cos(theta_r), y_r + L_h sin(theta_r)), found by the planner's tracker; `v_r`,
     /// `w_r` the actual speed (m/s) and turn rate (rad/s).
@@ -104,7 +141,7 @@ impl<S: Real> PathError<S> {
         } else {
             S::zero()
         };
-        PathError {
+        PathDeviation {
             y,
             theta,
             y_dot,
@@ -115,7 +152,7 @@ impl<S: Real> PathError<S> {
 }
 
 /// The control point `look_ahead` m ahead of `pose` along its heading: the point whose closest
-/// path point [`PathError::new`] expects (Fig. 7 right).
+/// path point [`PathDeviation::new`] expects (Fig. 7 right).
 #[inline]
 pub fn control_point<S: Real>(pose: &Pose<S>, look_ahead: S) -> Pose<S> {
     let (s, c) = pose.theta.sin_cos();
@@ -137,7 +174,7 @@ mod tests {
         // Desired heading north; the car 1 m east and 2 m north of it: 2 m ahead, 1 m to the right.
         let d = Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2);
         let a = Pose::new(1.0, 2.0, core::f64::consts::FRAC_PI_2 + 0.1);
-        let e = TrackingError::new(&d, &a, 1.0, 0.0, 1.0, 0.0);
+        let e = TrackingDeviation::new(&d, &a, 1.0, 0.0, 1.0, 0.0);
         assert!((e.x - 2.0).abs() < 1e-12);
         assert!((e.y + 1.0).abs() < 1e-12);
         assert!((e.theta - 0.1).abs() < 1e-12);
@@ -163,7 +200,7 @@ mod tests {
                 a0.y - v_r / w_r * (th.cos() - a0.theta.cos()),
                 th,
             );
-            TrackingError::new(&d, &a, v_d, w_d, v_r, w_r)
+            TrackingDeviation::new(&d, &a, v_d, w_d, v_r, w_r)
         };
         let h = 1e-5;
         let (e0, e1, e2) = (at(2.0 - h), at(2.0), at(2.0 + h));
@@ -175,6 +212,19 @@ mod tests {
     }
 
     #[test]
+    fn eq_13_is_shared_by_the_rates_and_the_pose_alone() {
+        // One implementation: the deviation's pose part is relative_pose exactly, and the trig it
+        // returns is theta_e's (exact equality: the same operations, no tolerance).
+        let d = Pose::new(20.0, 7.5, 0.3);
+        let a = Pose::new(19.97, 7.53, -3.1);
+        let (e, sin_e, cos_e) = TrackingDeviation::with_trig(&d, &a, 1.2, 0.12, 1.19, 0.11);
+        let p = relative_pose(&d, &a);
+        assert_eq!((e.x, e.y, e.theta), (p.x, p.y, p.theta));
+        assert_eq!((sin_e, cos_e), e.theta.sin_cos());
+        assert_eq!(e, TrackingDeviation::new(&d, &a, 1.2, 0.12, 1.19, 0.11));
+    }
+
+    #[test]
     fn look_ahead_moves_the_control_point() {
         let p = PathPoint {
             pose: Pose::new(0.0, 0.0, 0.0),
@@ -182,8 +232,8 @@ mod tests {
             s: 0.0,
         };
         let car = Pose::new(0.0, 0.2, 0.1);
-        let e0 = PathError::new(&p, &car, 0.0, 1.0, 0.0, false);
-        let e1 = PathError::new(&p, &car, 1.5, 1.0, 0.0, false);
+        let e0 = PathDeviation::new(&p, &car, 0.0, 1.0, 0.0, false);
+        let e1 = PathDeviation::new(&p, &car, 1.5, 1.0, 0.0, false);
         assert!((e0.y - 0.2).abs() < 1e-12);
         assert!((e1.y - (0.2 + 1.5 * 0.1f64.sin())).abs() < 1e-12);
     }

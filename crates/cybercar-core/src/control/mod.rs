@@ -3,6 +3,8 @@
 //! - [`tracking`]: trajectory tracking for the car (Solea & Nunes Sec. 3.1, Eq. 19-28).
 //! - [`path_following`]: path following with and without look-ahead (Sec. 3.2, Eq. 29-35).
 //! - [`cmsmc`]: Soysal's continuous-mode SMC (Eq. 29), N channels, and the switching law of Eq. 21-22.
+//! - [`cascade`]: the outer loop of a tracking cascade for a differential drive (tracking SMC on a
+//!   virtual car, its commands as speed, turn-rate and direction references of an inner loop).
 //! - [`polar`]: the polar-coordinate SMC after Yang & Kim (1999), the Table 4 G baseline.
 //!
 //! Shared pieces: [`errors`] (Eq. 13-14, 29-31), [`switching`] (sign, saturation, boundary layer),
@@ -14,6 +16,7 @@
 //!
 //! [`Real`]: crate::Real
 
+pub mod cascade;
 pub mod cmsmc;
 pub mod config;
 pub mod errors;
@@ -23,11 +26,17 @@ pub mod reaching;
 pub mod switching;
 pub mod tracking;
 
+pub use cascade::{
+    CascadeOuter, CascadeOuterConfig, CascadeOuterInput, CascadeOuterOutput, CascadeOuterState,
+    ScalarTrig, SteeringTrig,
+};
 pub use cmsmc::{
     Cmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput, CmsmcState, SwitchingSmc, SwitchingSmcInput,
 };
 pub use config::{CarLimits, ConfigError};
-pub use errors::{control_point, PathError, TrackingError};
+pub use errors::{
+    control_point, relative_pose, relative_pose_rotated, PathDeviation, TrackingDeviation,
+};
 pub use path_following::{
     PathFollowingConfig, PathFollowingInput, PathFollowingOutput, PathFollowingSmc,
     PathFollowingState, PAPER_LOOK_AHEAD,

@@ -45,7 +45,7 @@
 //! claimed.
 
 use super::config::{non_negative, positive, CarLimits, ConfigError, Limits};
-use super::errors::{bicycle_turn_rate, PathError};
+use super::errors::{bicycle_turn_rate, PathDeviation};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
 use crate::reference::{PathPoint, Pose};
@@ -147,7 +147,7 @@ pub struct PathFollowingInput<S> {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PathFollowingOutput<S> {
     /// The errors of Eq. 29 / 31.
-    pub error: PathError<S>,
+    pub error: PathDeviation<S>,
     /// Sliding variable s, m/s.
     pub s: S,
     /// Equivalent part of the law: turn rate in rad/s (Eq. 34) or turn acceleration in rad/s^2
@@ -230,7 +230,7 @@ impl<S: Real> PathFollowingSmc<S> {
         let a = input.accel;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
         let w_r = bicycle_turn_rate(v, phi_r, self.inv_wheelbase);
-        let e = PathError::new(
+        let e = PathDeviation::new(
             &input.point,
             &input.pose,
             self.look_ahead,

@@ -60,7 +60,7 @@
 //! (anti-windup).
 
 use super::config::{finite, positive, CarLimits, ConfigError, Limits};
-use super::errors::{bicycle_turn_rate, TrackingError};
+use super::errors::{bicycle_turn_rate, TrackingDeviation};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
 use crate::angle::wrap_angle;
@@ -176,7 +176,7 @@ pub struct PolarOutput<S> {
     /// theta_e, rad.
     pub theta_e: S,
     /// The same errors in the Cartesian form of Eq. 13, for comparison with the other controllers.
-    pub cartesian: TrackingError<S>,
+    pub cartesian: TrackingDeviation<S>,
     /// s1, m/s.
     pub s1: S,
     /// s2, rad/s.
@@ -345,7 +345,7 @@ impl<S: Real> PolarSmc<S> {
             rho_e,
             phi_e,
             theta_e,
-            cartesian: TrackingError::new(&r.pose, &input.pose, r.v, r.w, v, w),
+            cartesian: TrackingDeviation::new(&r.pose, &input.pose, r.v, r.w, v, w),
             s1,
             s2,
             accel_equivalent,

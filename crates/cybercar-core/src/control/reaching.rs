@@ -7,7 +7,10 @@ use crate::scalar::Real;
 /// Which special case of the general reaching law ds/dt = -Q g(s) - P sgn(s) (Eq. 21).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "kebab-case", deny_unknown_fields)
+)]
 pub enum ReachingLaw {
     /// Eq. 22, constant rate: ds/dt = -p sw(s).
     ConstantRate,
@@ -24,6 +27,7 @@ pub enum ReachingLaw {
 /// The gains of one channel's reaching law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ReachingGains {
     /// Proportional gain q, 1/s (Eq. 23, 24).
     pub q: f64,

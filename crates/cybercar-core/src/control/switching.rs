@@ -15,7 +15,10 @@ use crate::scalar::Real;
 /// sgn(y_e) of the coupled surface have their own).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "kebab-case", deny_unknown_fields)
+)]
 pub enum Switching {
     /// The mathematical sgn(s), with sgn(0) = 0: ideal sliding mode, chatters when sampled.
     Sign,

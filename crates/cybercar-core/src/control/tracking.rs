@@ -54,42 +54,11 @@
 //!   [speed_min, speed_max]. The measured steering angle is clamped to +-steering_max before tan().
 
 use super::config::{non_negative, positive, CarLimits, ConfigError, Limits};
-use super::errors::{bicycle_turn_rate, TrackingError};
+use super::errors::{bicycle_turn_rate, TrackingDeviation};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
-use crate::angle::wrap_angle;
 use crate::reference::{Pose, RefSample};
 use crate::scalar::Real;
-
-/// [`TrackingError::new`] (Eq. 13, 14), same operations in the same order, also returning
-/// sin(theta_e) and cos(theta_e): the law needs them too, and a second sin_cos of the same angle
-/// was a fifth of the step's time (libm calls are opaque to the optimiser, so it was not merged).
-#[inline]
-fn error_with_trig<S: Real>(
-    desired: &Pose<S>,
-    actual: &Pose<S>,
-    v_d: S,
-    w_d: S,
-    v_r: S,
-    w_r: S,
-) -> (TrackingError<S>, S, S) {
-    let (sin_d, cos_d) = desired.theta.sin_cos();
-    let dx = actual.x - desired.x;
-    let dy = actual.y - desired.y;
-    let x = cos_d * dx + sin_d * dy;
-    let y = -sin_d * dx + cos_d * dy;
-    let theta = wrap_angle(actual.theta - desired.theta);
-    let (sin_e, cos_e) = theta.sin_cos();
-    let e = TrackingError {
-        x,
-        y,
-        theta,
-        x_dot: -v_d + v_r * cos_e + y * w_d,
-        y_dot: v_r * sin_e - x * w_d,
-        theta_dot: w_r - w_d,
-    };
-    (e, sin_e, cos_e)
-}
 
 /// Gains and options of [`TrackingSmc`], in f64 (validated and converted once).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -179,7 +148,7 @@ pub struct TrackingInput<S> {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackingOutput<S> {
     /// The errors of Eq. 13 and 14.
-    pub error: TrackingError<S>,
+    pub error: TrackingDeviation<S>,
     /// Sliding variable s1, m/s.
     pub s1: S,
     /// Sliding variable s2, m/s.
@@ -262,7 +231,8 @@ impl<S: Real> TrackingSmc<S> {
         let v_r = input.speed;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
         let w_r = bicycle_turn_rate(v_r, phi_r, self.inv_wheelbase);
-        let (e, sin_e, cos_e) = error_with_trig(&r.pose, &input.pose, r.v, r.w, v_r, w_r);
+        let (e, sin_e, cos_e) =
+            TrackingDeviation::with_trig(&r.pose, &input.pose, r.v, r.w, v_r, w_r);
 
         let sw_y = self.surface.apply(e.y);
         let s1 = e.x_dot + self.k1 * e.x;
@@ -331,43 +301,6 @@ mod tests {
             pose: Pose::new(0.0, -0.3, 0.2),
             speed: 0.0,
             steering: 0.0,
-        }
-    }
-
-    #[test]
-    fn error_with_trig_is_eq_13_bit_for_bit() {
-        // The law's inlined copy of Eq. 13/14 must be the shared one exactly (same operations in
-        // the same order), and its sin/cos those of theta_e: exact equality, no tolerance.
-        let cases = [
-            (
-                Pose::new(20.0, 7.5, 0.3),
-                Pose::new(19.97, 7.53, 0.31),
-                1.2,
-                0.12,
-                1.19,
-                0.11,
-            ),
-            (
-                Pose::new(-3.0, 4.0, 3.1),
-                Pose::new(-2.0, 4.5, -3.1),
-                0.0,
-                0.0,
-                0.4,
-                -0.2,
-            ),
-            (
-                Pose::new(0.0, 0.0, -1.5),
-                Pose::new(1.0, -2.0, 1.6),
-                2.0,
-                -0.5,
-                0.0,
-                0.0,
-            ),
-        ];
-        for (d, a, v_d, w_d, v_r, w_r) in cases {
-            let (e, sin_e, cos_e) = error_with_trig(&d, &a, v_d, w_d, v_r, w_r);
-            assert_eq!(e, TrackingError::new(&d, &a, v_d, w_d, v_r, w_r));
-            assert_eq!((sin_e, cos_e), e.theta.sin_cos());
         }
     }
 
