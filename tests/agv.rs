@@ -1,7 +1,7 @@
 //! Soysal's AGV experiments (Figs. 5-8), the chattering comparison, load and disturbance
 //! robustness, and the agv-cascade scenario.
 use cybercar::sim::runner;
-use cybercar::sim::scenario::ControllerKind;
+use cybercar::sim::scenario::ControllerSpec;
 use cybercar::sim::table4::Metrics;
 use cybercar::sim::Scenario;
 
@@ -100,7 +100,10 @@ fn continuous_mode_chatters_a_tenth_of_the_switching_law() {
     let sc = Scenario::builtin("soysal-fig5").unwrap();
     let cont = run(&sc);
     let mut sw = sc.clone();
-    sw.controller.kind = ControllerKind::SwitchingSmc;
+    let ControllerSpec::Cmsmc(c) = sc.controller else {
+        panic!("soysal-fig5 runs the continuous-mode SMC");
+    };
+    sw.controller = ControllerSpec::SwitchingSmc(c);
     let disc = run(&sw);
     let (c, d) = (
         get(&cont, "chattering_index_torque_nm_s"),

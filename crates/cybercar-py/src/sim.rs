@@ -20,7 +20,7 @@ fn failure(e: SimError) -> Failure {
         | SimError::Parse { .. }
         | SimError::UnknownScenario(_) => Failure::Scenario(msg),
         // The file exists but the OS refuses it: the environment's fault, not the scenario's.
-        SimError::Io { .. } => Failure::Simulation(msg),
+        SimError::Io { .. } | SimError::Worker(_) => Failure::Simulation(msg),
         _ => Failure::Scenario(msg),
     }
 }
@@ -72,6 +72,7 @@ fn load(source: Source) -> Result<Scenario, SimError> {
             let s: Scenario = serde_json::from_value(v).map_err(|e| SimError::Parse {
                 origin: "dict".to_owned(),
                 message: e.to_string(),
+                source: None,
             })?;
             s.validate()?;
             Ok(s)

@@ -87,6 +87,33 @@ def test_toml_path_and_dict_give_the_same_run(tmp_path: Path, solea_a: cybercar.
     assert cybercar.simulate(d).metrics == solea_a.metrics
 
 
+def test_the_controller_dict_is_the_laws_keyword_arguments() -> None:
+    d = cybercar.scenario("solea-a")
+    keys = {k: v for k, v in d["controller"].items() if k != "kind"}
+    # The same names (and values) as the class's keyword arguments: its config round-trips.
+    assert cybercar.TrackingSmc(**keys).config == keys
+    assert keys["limits"]["steering_max"] == 1.0  # the built-in's, the actuator's limit
+
+
+def test_a_controller_with_only_its_kind_runs_its_defaults() -> None:
+    d = cybercar.scenario("solea-a")
+    d["duration_s"] = 5.0
+    d["controller"] = {"kind": "polar-smc"}
+    r = cybercar.simulate(d)
+    assert r.metrics["duration_s"] == pytest.approx(5.0, abs=1e-9)
+    assert "rho_e" in r.channels["/controller"]
+    back = cybercar.scenario("solea-a")
+    back["controller"] = {"kind": "tracking-smc", "k2": 0.5, "gains1": {"q": 1.0, "p": 1.0}}
+    assert cybercar.simulate(back).metrics["duration_s"] > 5.0
+
+
+def test_a_key_of_another_law_is_a_scenario_error() -> None:
+    d = cybercar.scenario("solea-a")
+    d["controller"] = {"kind": "path-following-smc", "k2": 0.5}
+    with pytest.raises(cybercar.ScenarioError, match="unknown field `k2`"):
+        cybercar.simulate(d)
+
+
 def test_a_changed_dict_changes_the_run() -> None:
     d = cybercar.scenario("solea-a")
     d["duration_s"] = 20.0

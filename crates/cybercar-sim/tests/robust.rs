@@ -7,7 +7,7 @@ use cybercar_sim::plan::Plan;
 use cybercar_sim::plants::agv::Wheel;
 use cybercar_sim::runner::Simulation;
 use cybercar_sim::scenario::{
-    ControllerKind, DisturbanceKind, DisturbanceSpec, LoadChange, PoseSpec,
+    ControllerSpec, DisturbanceKind, DisturbanceSpec, LoadChange, PoseSpec,
 };
 use cybercar_sim::{RunLog, Scenario};
 use proptest::prelude::*;
@@ -105,9 +105,23 @@ fn car_runs_stay_finite() {
             sc.seed = seed;
             sc.initial_pose = Some(PoseSpec { x, y, theta });
             sc.noise.variance = variance;
-            sc.controller.k2 = k;
-            sc.controller.p1 = p;
-            sc.controller.p2 = p;
+            // The lateral slope, the reaching gains p and the steering limit (the actuator's and
+            // the controller's) of each law.
+            match &mut sc.controller {
+                ControllerSpec::TrackingSmc(c) => {
+                    (c.k2, c.gains1.p, c.gains2.p) = (k, p, p);
+                    c.limits.steering_max = limit;
+                }
+                ControllerSpec::PathFollowingSmc(c) => {
+                    (c.k, c.gains.p) = (k, p);
+                    c.limits.steering_max = limit;
+                }
+                ControllerSpec::PolarSmc(c) => {
+                    (c.gains1.p, c.gains2.p) = (p, p);
+                    c.limits.steering_max = limit;
+                }
+                other => panic!("{} is not a car law", other.kind()),
+            }
             sc.car.as_mut().unwrap().steering_limit_rad = limit;
             if check(&sc)? {
                 accepted.set(accepted.get() + 1);
@@ -147,14 +161,20 @@ fn agv_runs_stay_finite() {
             })
             .unwrap();
             sc.duration_s = Some(8.0);
-            if switching && !cascade {
-                sc.controller.kind = ControllerKind::SwitchingSmc;
+            match &mut sc.controller {
+                ControllerSpec::Cmsmc(c) => {
+                    c.d = [d, d];
+                    if switching {
+                        sc.controller = ControllerSpec::SwitchingSmc(*c);
+                    }
+                }
+                ControllerSpec::Cascade(c) => c.inner.d = [d, d],
+                other => panic!("{} is not an AGV law", other.kind()),
             }
             let agv = sc.agv.as_mut().unwrap();
             agv.mass_kg = mass;
             agv.torque_limit_nm = limit;
             agv.quantise = quantise;
-            sc.controller.d = [d, d];
             sc.disturbances = vec![DisturbanceSpec {
                 kind: DisturbanceKind::Pulse,
                 start_s: 2.0,

@@ -287,6 +287,42 @@ mod tests {
     }
 
     #[test]
+    fn controller_keys_are_the_laws_config_keys() {
+        use cybercar_sim::scenario::ControllerSpec;
+        use cybercar_sim::Scenario;
+        let base = Scenario::builtin("solea-a").unwrap();
+        let sc = apply(
+            &base,
+            &[
+                ("controller.k1".to_string(), "0.1".to_string()),
+                ("controller.gains1.q".to_string(), "2".to_string()),
+                (
+                    "controller.limits.steering_max".to_string(),
+                    "0.8".to_string(),
+                ),
+            ],
+        )
+        .unwrap();
+        let ControllerSpec::TrackingSmc(c) = sc.controller else {
+            panic!("solea-a runs the tracking SMC");
+        };
+        assert_eq!((c.k1, c.gains1.q, c.limits.steering_max), (0.1, 2.0, 0.8));
+        // Path following's slope `k` is not a key of the tracking law.
+        let e = apply(&base, &set("controller.k", "0.5")).unwrap_err();
+        assert!(
+            matches!(&e, SetError::UnknownKey { key, .. } if key == "controller.k"),
+            "{e}"
+        );
+        // The cascade's nested tables.
+        let agv = Scenario::builtin("agv-cascade").unwrap();
+        let sc = apply(&agv, &set("controller.outer.tracking.k2", "0.7")).unwrap();
+        let ControllerSpec::Cascade(c) = sc.controller else {
+            panic!("agv-cascade runs the cascade");
+        };
+        assert_eq!(c.outer.tracking.k2, 0.7);
+    }
+
+    #[test]
     fn a_value_of_the_wrong_type_is_an_error_naming_key_and_value() {
         let e = apply(&toy(), &set("seed", "abc")).unwrap_err();
         assert!(
