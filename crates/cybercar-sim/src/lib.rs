@@ -7,8 +7,9 @@
 //!   rebuilt (f(x), B, GB), Coulomb stiction, 500-line encoders (x4) and speed from counts.
 //! - [`noise`]: the paper's Gaussian input disturbance (variance 0.05), seeded ChaCha, held 10 ms
 //!   on the steering command by default (the table in its docs gives the reasons).
-//! - [`scenario`]: TOML scenarios and the 12 built-ins; [`plan`] and [`laws`] adapt them to the
-//!   core planner and controllers; [`runner`] runs the loop into a [`RunLog`]; [`metrics`] and
+//! - [`scenario`]: TOML scenarios and the 12 built-ins (`[controller]` tagged by `kind`, its keys the
+//!   law's config); [`plan`] adapts them to the core planner; [`laws`] holds the per-vehicle law
+//!   traits ([`laws::CarLaw`], [`laws::AgvLaw`]) over the core controllers; [`runner`] runs the loop into a [`RunLog`]; [`metrics`] and
 //!   [`table4`] compute and compare Table 4.
 //!
 //! Quick start:
