@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 
 use cybercar_core::control::{
     Kanayama, KanayamaConfig, KanayamaInput, Lqr, LqrConfig, LqrInput, PurePursuit,
-    PurePursuitConfig, PurePursuitInput, Stanley, StanleyConfig, StanleyInput, TrackingError,
+    PurePursuitConfig, PurePursuitInput, Stanley, StanleyConfig, StanleyInput, TrackingDeviation,
 };
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
@@ -207,7 +207,7 @@ fn run_with(kind: Kind, start: Option<Pose<f64>>, cfg: &Configs) -> Run {
             }
         };
         assert!(steer.is_finite() && speed.is_finite());
-        let e = TrackingError::new(&reference.pose, &pose, reference.v, reference.w, v, 0.0);
+        let e = TrackingDeviation::new(&reference.pose, &pose, reference.v, reference.w, v, 0.0);
         out.max_ye = out.max_ye.max(e.y.abs());
         out.max_xe = out.max_xe.max(e.x.abs());
         if start.is_none() || foot.s > 0.5 {
