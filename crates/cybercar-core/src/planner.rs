@@ -38,13 +38,61 @@
 //! waypoint, or already 0) it lowers v_k instead and revisits segment k - 1, whose end speed it
 //! changed. Times only ever grow, so every t_k the loop did not lengthen is exactly Eq. 5's.
 //!
+//! # The min-time objective
+//! [`Objective::MinTime`] replaces the loop by an optimiser: the least t_fin with every
+//! aw_k < `aw_segment_max`, the whole trip's aw <= `aw_total_target` (here a constraint, not a
+//! target), the peaks <= `accel_peak_max`, v <= `speed_max`, |jerk| <= `jerk_max`, at rest at both
+//! ends. The speed is optimised on an arc-length grid and fitted into [`MAX_PIECES`] pieces per
+//! segment (the module `min_time` of this file's directory documents the method). On the paper's
+//! path it plans the trip in about 125 s at aw 0.28, against the loop's 138 s.
+//!
+//! `speed_max` and `jerk_max` (default: none) hold for both objectives: the loop caps the
+//! waypoint speeds by `speed_max` and lengthens a segment whose speed or jerk exceeds them.
+//!
+//! [`MAX_PIECES`]: crate::profile::MAX_PIECES
 //! [`Path::through`]: crate::path::Path::through
 //! [`SpeedProfile::new`]: crate::profile::SpeedProfile::new
 
 use core::fmt;
 
 #[cfg(feature = "alloc")]
+mod min_time;
+
+#[cfg(feature = "alloc")]
 pub use owned::plan;
+
+/// What the planner optimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Objective {
+    /// The paper's Table 2 loop with the whole-trip step (module docs; Table 3).
+    #[default]
+    Paper,
+    /// The least t_fin under every comfort bound ([`min_time`](self#the-min-time-objective)).
+    MinTime,
+    /// The least t_fin under the peak bounds only (no r.m.s. budget): the time-optimal
+    /// parameterisation a tool such as TOPP-RA gives, for comparison; not comfortable.
+    PeaksOnly,
+}
+
+impl Objective {
+    /// The objective's name in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Paper => "paper",
+            Objective::MinTime => "min-time",
+            Objective::PeaksOnly => "peaks-only",
+        }
+    }
+
+    /// The objective named `name` (see [`Objective::name`]).
+    pub fn from_name(name: &str) -> Option<Objective> {
+        [Objective::Paper, Objective::MinTime, Objective::PeaksOnly]
+            .into_iter()
+            .find(|o| o.name() == name)
+    }
+}
 
 /// Why a waypoint set cannot be planned, or a configuration is invalid. Every waypoint variant
 /// names the waypoint or segment (0-based; segment k joins waypoints k and k + 1).
@@ -147,6 +195,21 @@ pub struct PlannerConfig {
     /// Wheelbase l for the steering angle atan(l k), m (> 0; not given in the paper: 2 m gives
     /// the ~50-55 deg steering peaks of its Fig. 9 on the quarter turns).
     pub wheelbase: f64,
+    /// What to optimise (default: the paper's loop).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub objective: Objective,
+    /// Top speed, m/s (> 0; `f64::INFINITY`, the default, for none). Both objectives.
+    #[cfg_attr(feature = "serde", serde(default = "unlimited"))]
+    pub speed_max: f64,
+    /// Largest |jerk| d2v/dt2, m/s^3 (> 0; `f64::INFINITY`, the default, for none). Both
+    /// objectives.
+    #[cfg_attr(feature = "serde", serde(default = "unlimited"))]
+    pub jerk_max: f64,
+}
+
+#[cfg(feature = "serde")]
+fn unlimited() -> f64 {
+    f64::INFINITY
 }
 
 impl Default for PlannerConfig {
@@ -161,15 +224,37 @@ impl Default for PlannerConfig {
             speed_decrease: 0.9,
             max_iterations: 100,
             wheelbase: 2.0,
+            objective: Objective::Paper,
+            speed_max: f64::INFINITY,
+            jerk_max: f64::INFINITY,
         }
     }
+}
+
+/// Eq. 5's nominal time sqrt(2 s / awx) of a segment `length` m long, s.
+#[cfg(feature = "alloc")]
+fn nominal_time(length: f64, config: &PlannerConfig) -> f64 {
+    libm::sqrt(2.0 * length / config.awx_nominal)
+}
+
+/// The planner's duration bound, s: the loop lengthens each segment at most `max_iterations`
+/// times by `time_growth`, so no loop trip exceeds the sum of nominal times times
+/// `time_growth^max_iterations`; the min-time objective refuses options that would need longer.
+#[cfg(feature = "alloc")]
+fn duration_bound(lengths: &[f64], config: &PlannerConfig) -> f64 {
+    let growth = libm::pow(config.time_growth, f64::from(config.max_iterations));
+    lengths
+        .iter()
+        .map(|&s| nominal_time(s, config) * growth)
+        .sum()
 }
 
 impl PlannerConfig {
     /// Checks every field's range; the error names the first bad field.
     pub fn validate(&self) -> Result<(), PlanError> {
         let positive = |v: f64| v.is_finite() && v > 0.0;
-        let checks: [(&'static str, bool); 9] = [
+        let limit = |v: f64| v > 0.0 && !v.is_nan();
+        let checks: [(&'static str, bool); 11] = [
             ("awx_nominal", positive(self.awx_nominal)),
             ("aw_segment_max", positive(self.aw_segment_max)),
             (
@@ -188,6 +273,8 @@ impl PlannerConfig {
             ),
             ("max_iterations", self.max_iterations >= 1),
             ("wheelbase", positive(self.wheelbase)),
+            ("speed_max", limit(self.speed_max)),
+            ("jerk_max", limit(self.jerk_max)),
         ];
         for (field, ok) in checks {
             if !ok {
@@ -248,6 +335,11 @@ mod owned {
     ) -> Result<Trajectory<S>, PlanError> {
         config.validate()?;
         let path = Path::through(waypoints)?;
+        match config.objective {
+            Objective::Paper => {}
+            Objective::MinTime => return min_time::plan(path, config, true),
+            Objective::PeaksOnly => return min_time::plan(path, config, false),
+        }
         let f = S::from_f64;
         let n = path.segments().len();
         let lengths: Vec<S> = path.segments().iter().map(|p| p.curve.length()).collect();
@@ -260,10 +352,15 @@ mod owned {
             .iter()
             .map(|p| {
                 let k = p.curve.max_abs_curvature();
-                if k > S::zero() {
+                let cap = if k > S::zero() {
                     (f(config.lateral_design) / k).sqrt()
                 } else {
                     f(f64::MAX.sqrt())
+                };
+                if config.speed_max.is_finite() {
+                    cap.min(f(config.speed_max))
+                } else {
+                    cap
                 }
             })
             .collect();
@@ -363,6 +460,8 @@ mod owned {
         let aw_max = f(config.aw_segment_max);
         let peak_max = f(config.accel_peak_max);
         let growth = f(config.time_growth);
+        let speed_max = config.speed_max.is_finite().then(|| f(config.speed_max));
+        let jerk_max = config.jerk_max.is_finite().then(|| f(config.jerk_max));
         let dec = f(config.speed_decrease);
         let floor = f(SPEED_FLOOR);
         let lower = |x: S| if x * dec < floor { S::zero() } else { x * dec };
@@ -392,7 +491,9 @@ mod owned {
             }
             let integrals = segment_integrals(&path.segments()[k].curve, &profile);
             let c = integrals.comfort();
-            if c.aw >= aw_max || c.peak_long > peak_max || c.peak_lat > peak_max {
+            let too_fast = speed_max.is_some_and(|m| profile.max_speed() > m)
+                || jerk_max.is_some_and(|m| profile.peak_jerk() > m);
+            if c.aw >= aw_max || c.peak_long > peak_max || c.peak_lat > peak_max || too_fast {
                 // (e).
                 if lengthened[k] >= config.max_iterations {
                     return Err(PlanError::Uncomfortable { segment: k });
