@@ -36,6 +36,9 @@
 //! grid speed is the largest the peak bounds allow (a forward and a backward pass of the
 //! acceleration bound under the lateral and speed caps), then fitted and rechecked likewise.
 
+// `!(x > 0.0)` is meant: it rejects NaN too. The numeric kernels index several arrays by node.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use super::{PlanError, PlannerConfig};
 use crate::comfort::{overall, segment_integrals, ComfortIntegrals, K_XY};
 use crate::path::Path;
@@ -766,12 +769,15 @@ fn fit(grid: &Grid, b: &[f64], lengths: &[f64]) -> Vec<Fitted> {
     out
 }
 
+/// One built segment: its profile and comfort integrals.
+type Planned<S> = (SpeedProfile<S>, ComfortIntegrals<S>);
+
 /// Builds the segments from the fitted knots slowed uniformly by `sigma` (>= 1).
 fn build<S: Real>(
     path: &Path<S>,
     fitted: &[Fitted],
     sigma: f64,
-) -> Result<Vec<(SpeedProfile<S>, ComfortIntegrals<S>)>, PlanError> {
+) -> Result<Vec<Planned<S>>, PlanError> {
     let mut out = Vec::with_capacity(fitted.len());
     let mut v0 = S::zero();
     for (k, fk) in fitted.iter().enumerate() {
@@ -791,11 +797,7 @@ fn build<S: Real>(
 
 /// The slowing factor that brings every constraint back within its limit (1 when none is
 /// broken): see step 4 of the module docs.
-fn slowing<S: Real>(
-    plans: &[(SpeedProfile<S>, ComfortIntegrals<S>)],
-    config: &PlannerConfig,
-    rms: bool,
-) -> f64 {
+fn slowing<S: Real>(plans: &[Planned<S>], config: &PlannerConfig, rms: bool) -> f64 {
     let keep = 1.0 - CHECK_MARGIN;
     let mut sigma: f64 = 1.0;
     let mut total = ComfortIntegrals::<S>::default();
