@@ -309,3 +309,55 @@ fn random_feasible_sets_plan_faster_than_the_paper_within_every_constraint() {
         })
         .unwrap();
 }
+
+#[test]
+fn solea_a_fast_tracked_stays_comfortable_and_on_the_path() {
+    use cybercar::sim::{runner, Scenario};
+    let mut sc = Scenario::builtin("solea-a-fast").unwrap();
+    sc.log_decimation = sc.log_decimation.max(100);
+    let log = runner::run(&sc).unwrap();
+    let get = |k: &str| log.metrics[k].unwrap_or_else(|| panic!("{k} reported"));
+    // Issue 10's acceptance: ISO 2631-1's 0.315 for the tracked ride, 5 cm of lateral error.
+    let aw = get("overall_rms_accel_m_s2");
+    assert!(aw < 0.315, "tracked aw {aw}");
+    let lat = get("max_lateral_error_m");
+    assert!(lat <= 0.05, "max lateral error {lat}");
+    eprintln!("solea-a-fast tracked: aw {aw}, max lateral error {lat} m");
+}
+
+#[test]
+fn scenario_path_options_reach_the_planner_and_bad_ones_name_themselves() {
+    use cybercar::sim::Scenario;
+    let text = |extra: &str| {
+        format!(
+            "name = \"x\"\n[path]\nbuiltin = \"solea\"\n{extra}\n[car]\nwheelbase_m = 2.0\n[controller]\nkind = \"tracking-smc\"\n"
+        )
+    };
+    let sc = Scenario::from_toml(
+        &text("objective = \"min-time\"\naw_total_target = 0.315\nspeed_max = 1.8\njerk_max = 0.9"),
+        "x",
+    )
+    .unwrap();
+    let cfg = sc
+        .path
+        .as_ref()
+        .unwrap()
+        .planner_config(PlannerConfig::default())
+        .unwrap();
+    assert_eq!(cfg.objective, Objective::MinTime);
+    assert_eq!(
+        (cfg.aw_total_target, cfg.speed_max, cfg.jerk_max),
+        (0.315, 1.8, 0.9)
+    );
+    for (extra, field) in [
+        ("objective = \"fastest\"", "path.objective"),
+        ("aw_total_target = 0.0", "path.aw_total_target"),
+        ("speed_max = -1.0", "path.speed_max"),
+        ("jerk_max = nan", "path.jerk_max"),
+    ] {
+        let err = Scenario::from_toml(&text(extra), "x")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(field), "{extra}: {err}");
+    }
+}

@@ -22,7 +22,8 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Plans the scenario's path with the core planner (default comfort settings, the car's
+    /// Plans the scenario's path with the core planner (default comfort settings unless the
+    /// `[path]` table sets the objective, aw_total_target, speed_max or jerk_max; the car's
     /// wheelbase for the reference steering angle; the cascade uses the default wheelbase as its
     /// virtual one). `None` for AGV scenarios driven by Soysal's references.
     pub fn for_scenario(sc: &Scenario) -> Result<Option<Plan>, SimError> {
@@ -34,10 +35,10 @@ impl Plan {
             None => SOLEA_NUNES_2006.to_vec(),
         };
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
-        let cfg = PlannerConfig {
+        let cfg = spec.planner_config(PlannerConfig {
             wheelbase,
             ..PlannerConfig::default()
-        };
+        })?;
         let trajectory = plan(&poses, &cfg).map_err(|e| SimError::Planner(e.to_string()))?;
         let polyline = trajectory
             .path()

@@ -118,6 +118,49 @@ pub struct PathSpec {
     /// Own waypoints `[x m, y m, theta rad]`.
     #[serde(default)]
     pub waypoints: Option<Vec<[f64; 3]>>,
+    /// Planner objective: `"paper"` (default, Table 2's loop), `"min-time"` (issue 10) or
+    /// `"peaks-only"` (comparison only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<String>,
+    /// Whole-trip aw target (paper) or bound (min-time), m/s^2 (> 0; default 0.28).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aw_total_target: Option<f64>,
+    /// Top speed, m/s (> 0; default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_max: Option<f64>,
+    /// Largest |jerk|, m/s^3 (> 0; default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jerk_max: Option<f64>,
+}
+
+impl PathSpec {
+    /// The planner settings this table asks for, on top of `base`; every option checked, the
+    /// error naming it (`path.objective`, `path.aw_total_target`, ...).
+    pub fn planner_config(
+        &self,
+        base: cybercar_core::planner::PlannerConfig,
+    ) -> Result<cybercar_core::planner::PlannerConfig, SimError> {
+        use cybercar_core::planner::Objective;
+        let mut cfg = base;
+        if let Some(name) = &self.objective {
+            cfg.objective = Objective::from_name(name).ok_or_else(|| {
+                SimError::invalid(
+                    "path.objective",
+                    format!("unknown objective `{name}` (known: paper, min-time, peaks-only)"),
+                )
+            })?;
+        }
+        if let Some(v) = self.aw_total_target {
+            cfg.aw_total_target = positive("path.aw_total_target", v)?;
+        }
+        if let Some(v) = self.speed_max {
+            cfg.speed_max = positive("path.speed_max", v)?;
+        }
+        if let Some(v) = self.jerk_max {
+            cfg.jerk_max = positive("path.jerk_max", v)?;
+        }
+        Ok(cfg)
+    }
 }
 
 /// The cybercar: wheelbase and actuators (defaults: Eq. 36 and the documented wheelbase).
@@ -490,6 +533,10 @@ const BUILTINS: &[(&str, &str)] = &[
     ("solea-e", include_str!("../scenarios/solea-e.toml")),
     ("solea-f", include_str!("../scenarios/solea-f.toml")),
     ("solea-g", include_str!("../scenarios/solea-g.toml")),
+    (
+        "solea-a-fast",
+        include_str!("../scenarios/solea-a-fast.toml"),
+    ),
     ("soysal-fig5", include_str!("../scenarios/soysal-fig5.toml")),
     ("soysal-fig6", include_str!("../scenarios/soysal-fig6.toml")),
     ("soysal-fig7", include_str!("../scenarios/soysal-fig7.toml")),
@@ -671,6 +718,7 @@ impl Scenario {
                 .path
                 .as_ref()
                 .ok_or_else(|| SimError::invalid("path", "this scenario needs a [path] table"))?;
+            p.planner_config(cybercar_core::planner::PlannerConfig::default())?;
             match (&p.builtin, &p.waypoints) {
                 (Some(b), None) if b == "solea" => {}
                 (Some(b), None) => {
@@ -783,7 +831,7 @@ mod tests {
             let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(s.name, name);
         }
-        assert_eq!(builtin_names().count(), 12);
+        assert_eq!(builtin_names().count(), 13);
     }
 
     #[test]
