@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use cybercar_core::example::SOLEA_NUNES_2006;
-use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::planner::{plan, Objective, PlanError, PlannerConfig};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory};
 use cybercar_core::Pose;
 use serde::Serialize;
@@ -18,6 +18,28 @@ use crate::InputError;
 pub enum Example {
     /// Fig. 2 of Solea & Nunes 2006 with its two label corrections (16 waypoints).
     Solea,
+}
+
+/// The planner objective (issue 10).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ObjectiveArg {
+    /// The paper's Table 2 loop (Table 3).
+    #[default]
+    Paper,
+    /// The least trip time under every comfort bound.
+    MinTime,
+    /// The least trip time under the peak accelerations only (comparison; not comfortable).
+    PeaksOnly,
+}
+
+impl From<ObjectiveArg> for Objective {
+    fn from(o: ObjectiveArg) -> Objective {
+        match o {
+            ObjectiveArg::Paper => Objective::Paper,
+            ObjectiveArg::MinTime => Objective::MinTime,
+            ObjectiveArg::PeaksOnly => Objective::PeaksOnly,
+        }
+    }
 }
 
 /// Arguments of `cybercar plan`.
@@ -41,9 +63,33 @@ pub struct PlanArgs {
     /// Wheelbase l for the steering angle atan(l * curvature), m.
     #[arg(long, value_name = "L", allow_negative_numbers = true)]
     pub wheelbase: Option<f64>,
-    /// Write the planner's figures (path, velocities, accelerations) as PNG files into DIR.
+    /// Write the planner's figures (path, velocities, accelerations, and v(s) of the paper
+    /// loop, min-time at aw 0.28 and 0.315 and peaks-only) as PNG files into DIR.
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
+    /// What the planner optimises.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Paper)]
+    pub objective: ObjectiveArg,
+    /// Whole-trip aw: the paper loop's target, min-time's bound, m/s^2 (default 0.28).
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    pub aw_total: Option<f64>,
+    /// Top speed, m/s (default none).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub speed_max: Option<f64>,
+    /// Largest |jerk|, m/s^3 (default none).
+    #[arg(long, value_name = "J", allow_negative_numbers = true)]
+    pub jerk_max: Option<f64>,
+}
+
+/// The command-line option behind a planner configuration field.
+fn option_of(field: &str) -> &str {
+    match field {
+        "aw_total_target" => "--aw-total",
+        "speed_max" => "--speed-max",
+        "jerk_max" => "--jerk-max",
+        "wheelbase" => "--wheelbase",
+        other => other,
+    }
 }
 
 impl PlanArgs {
@@ -69,6 +115,16 @@ impl PlanArgs {
         if let Some(l) = self.wheelbase {
             c.wheelbase = l;
         }
+        c.objective = self.objective.into();
+        if let Some(x) = self.aw_total {
+            c.aw_total_target = x;
+        }
+        if let Some(v) = self.speed_max {
+            c.speed_max = v;
+        }
+        if let Some(j) = self.jerk_max {
+            c.jerk_max = j;
+        }
         c
     }
 
@@ -76,9 +132,42 @@ impl PlanArgs {
     /// input becomes an [`InputError`] naming its source.
     pub fn waypoints_and_trajectory(&self) -> anyhow::Result<(Vec<Pose<f64>>, Trajectory<f64>)> {
         let (source, points) = self.load_waypoints()?;
-        let traj = plan(&points, &self.config())
-            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
+        let traj = plan(&points, &self.config()).map_err(|e| match e {
+            PlanError::InvalidConfig { field } => InputError::from_display(format!(
+                "{}: out of range for the {} objective ({e})",
+                option_of(field),
+                Objective::from(self.objective).name()
+            )),
+            e => InputError::from_display(format!("{source}: {e}")),
+        })?;
         Ok((points, traj))
+    }
+
+    /// The v(s) comparison of the figures: the paper loop, min-time at aw 0.28 and 0.315, and
+    /// peaks-only, each with these arguments' other options.
+    pub fn comparison(&self, points: &[Pose<f64>]) -> Vec<(String, Trajectory<f64>)> {
+        let base = self.config();
+        let runs = [
+            (
+                "paper loop (Table 2 here)",
+                Objective::Paper,
+                base.aw_total_target,
+            ),
+            ("min-time, aw <= 0.28", Objective::MinTime, 0.28),
+            ("min-time, aw <= 0.315", Objective::MinTime, 0.315),
+            ("peaks only", Objective::PeaksOnly, base.aw_total_target),
+        ];
+        runs.into_iter()
+            .filter_map(|(label, objective, target)| {
+                let cfg = PlannerConfig {
+                    objective,
+                    aw_total_target: target,
+                    ..base
+                };
+                let t = plan(points, &cfg).ok()?;
+                Some((format!("{label}: {:.1} s", t.duration()), t))
+            })
+            .collect()
     }
 }
 
@@ -105,7 +194,8 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         table(&traj)
     };
     if let Some(dir) = &args.figures {
-        crate::figures::write_plan_figures(&traj, &points, dir)
+        let comparison = args.comparison(&points);
+        crate::figures::write_plan_figures(&traj, &points, &comparison, dir)
             .with_context(|| format!("--figures {}", dir.display()))?;
     }
     let mut out = std::io::stdout().lock();

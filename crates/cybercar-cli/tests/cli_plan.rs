@@ -170,3 +170,51 @@ fn bad_inputs_exit_2_with_one_line() {
         "wheelbase",
     );
 }
+
+#[test]
+fn min_time_objective_and_its_options() {
+    let out = cybercar(&[
+        "plan",
+        "--example",
+        "solea",
+        "--objective",
+        "min-time",
+        "--aw-total",
+        "0.28",
+        "--json",
+    ]);
+    let doc = json_of(&out);
+    let t = doc["total"]["t"].as_f64().unwrap();
+    let aw = doc["total"]["aw"].as_f64().unwrap();
+    // Issue 10's acceptance bound (optimum 124.6 s + 2 %) and the whole-trip bound.
+    assert!(t <= 127.0 && aw <= 0.28, "t {t} aw {aw}");
+    let out = cybercar(&[
+        "plan",
+        "--example",
+        "solea",
+        "--objective",
+        "min-time",
+        "--speed-max",
+        "1.0",
+        "--json",
+    ]);
+    assert!(json_of(&out)["total"]["t"].as_f64().unwrap() > t);
+    for (opt, value) in [
+        ("--aw-total", "nan"),
+        ("--speed-max", "0"),
+        ("--jerk-max", "-1"),
+    ] {
+        rejects(
+            &[
+                "plan",
+                "--example",
+                "solea",
+                "--objective",
+                "min-time",
+                opt,
+                value,
+            ],
+            opt,
+        );
+    }
+}

@@ -28,7 +28,15 @@ fn plan_writes_path_velocity_and_acceleration_figures() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["accelerations.png", "path.png", "velocity.png"]);
+    assert_eq!(
+        names,
+        [
+            "accelerations.png",
+            "path.png",
+            "speed_profiles.png",
+            "velocity.png"
+        ]
+    );
     for n in &names {
         let img = image::open(dir.join(n)).unwrap().to_rgb8();
         assert_eq!((img.width(), img.height()), (1200, 800), "{n}");

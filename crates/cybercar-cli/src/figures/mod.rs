@@ -487,19 +487,60 @@ pub fn plan_figures(samples: &[RefSample<f64>], waypoints: &[[f64; 3]]) -> Vec<F
 /// Sampling period of the trajectory for the plan figures, s (20 Hz: smooth at figure scale).
 const PLAN_SAMPLE_S: f64 = 0.05;
 
-/// Samples `traj` and writes [`plan_figures`] into `dir`.
+/// `speed_profiles.png`: v(s) of each labelled trajectory (issue 10's comparison of objectives).
+pub fn speed_profiles_figure(
+    runs: &[(String, cybercar_core::trajectory::Trajectory<f64>)],
+) -> Figure {
+    let series = runs
+        .iter()
+        .enumerate()
+        .map(|(i, (label, traj))| {
+            let points: Vec<(f64, f64)> = traj.samples(PLAN_SAMPLE_S).map(|s| (s.s, s.v)).collect();
+            Series {
+                label: label.clone(),
+                points: thin(points),
+                kind: SeriesKind::Other(i),
+            }
+        })
+        .collect();
+    Figure {
+        name: "speed_profiles".into(),
+        title: "speed along the path by objective".into(),
+        panels: vec![Panel {
+            title: "v(s)".into(),
+            x_desc: "arc length s [m]".into(),
+            y_desc: "v [m/s]".into(),
+            series,
+            markers: Vec::new(),
+            equal_axes: false,
+        }],
+    }
+}
+
+/// At most [`MAX_POINTS`] points, evenly picked.
+fn thin(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    if points.len() <= MAX_POINTS {
+        return points;
+    }
+    let step = points.len().div_ceil(MAX_POINTS);
+    points.into_iter().step_by(step).collect()
+}
+
+/// Samples `traj` and writes [`plan_figures`] into `dir`, plus [`speed_profiles_figure`] of
+/// `comparison` when it is not empty.
 pub fn write_plan_figures(
     traj: &cybercar_core::trajectory::Trajectory<f64>,
     waypoints: &[cybercar_core::Pose<f64>],
+    comparison: &[(String, cybercar_core::trajectory::Trajectory<f64>)],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, FigureError> {
     let samples: Vec<RefSample<f64>> = traj.samples(PLAN_SAMPLE_S).collect();
     let wps: Vec<[f64; 3]> = waypoints.iter().map(|p| [p.x, p.y, p.theta]).collect();
-    write_figures(
-        &plan_figures(&samples, &wps),
-        dir,
-        crate::output::interrupt_flag(),
-    )
+    let mut figures = plan_figures(&samples, &wps);
+    if !comparison.is_empty() {
+        figures.push(speed_profiles_figure(comparison));
+    }
+    write_figures(&figures, dir, crate::output::interrupt_flag())
 }
 
 /// Writes every figure as `DIR/NAME.png` (creating `DIR`): all or none. Returns the paths written.
