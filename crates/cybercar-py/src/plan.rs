@@ -2,7 +2,7 @@
 
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::planner::{plan as plan_core, PlannerConfig};
+use cybercar_core::planner::{plan as plan_core, Objective, PlannerConfig};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory as CoreTrajectory};
 use cybercar_core::{PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
 use numpy::{IntoPyArray, PyReadonlyArray2};
@@ -14,7 +14,7 @@ use crate::convert::rows_to_array;
 use crate::errors::{detached, guarded, Failure};
 
 /// The planner options, by the field names of the Rust `PlannerConfig` (and the same defaults).
-const OPTIONS: [&str; 9] = [
+const OPTIONS: [&str; 12] = [
     "awx_nominal",
     "aw_segment_max",
     "aw_total_target",
@@ -24,6 +24,9 @@ const OPTIONS: [&str; 9] = [
     "speed_decrease",
     "max_iterations",
     "wheelbase",
+    "objective",
+    "speed_max",
+    "jerk_max",
 ];
 
 /// Most samples `Trajectory.sample` returns (12 arrays of this length), to refuse a dt that
@@ -41,6 +44,9 @@ fn config_to_dict<'py>(py: Python<'py>, c: &PlannerConfig) -> PyResult<Bound<'py
     d.set_item("speed_decrease", c.speed_decrease)?;
     d.set_item("max_iterations", c.max_iterations)?;
     d.set_item("wheelbase", c.wheelbase)?;
+    d.set_item("objective", c.objective.name())?;
+    d.set_item("speed_max", c.speed_max)?;
+    d.set_item("jerk_max", c.jerk_max)?;
     Ok(d)
 }
 
@@ -70,6 +76,20 @@ fn config_from_options(
             "lateral_design" => c.lateral_design = number()?,
             "speed_decrease" => c.speed_decrease = number()?,
             "wheelbase" => c.wheelbase = number()?,
+            "speed_max" => c.speed_max = number()?,
+            "jerk_max" => c.jerk_max = number()?,
+            "objective" => {
+                let name: String = value.extract().map_err(|_| {
+                    Failure::Plan("planner option objective must be a string".into())
+                        .into_pyerr(py)
+                })?;
+                c.objective = Objective::from_name(&name).ok_or_else(|| {
+                    Failure::Plan(format!(
+                        "planner option objective: unknown `{name}` (paper, min-time, peaks-only)"
+                    ))
+                    .into_pyerr(py)
+                })?;
+            }
             "max_iterations" => {
                 c.max_iterations = value.extract::<u32>().map_err(|_| {
                     Failure::Plan("planner option max_iterations must be an integer >= 1".into())

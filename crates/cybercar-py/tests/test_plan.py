@@ -197,3 +197,20 @@ def test_trajectory_pickles_to_an_equal_plan() -> None:
     assert back.segments == traj.segments and back.total == traj.total
     assert back.options == traj.options and back.wheelbase == 1.5
     np.testing.assert_array_equal(back.sample(0.5)["x"], traj.sample(0.5)["x"])
+
+
+def test_min_time_objective_matches_the_cli_and_names_bad_options() -> None:
+    """Issue 10: the same objective and options as `cybercar plan --objective min-time`."""
+    wp = cybercar.example_waypoints("solea")
+    traj = cybercar.plan(wp, objective="min-time", aw_total_target=0.28)
+    cli = cli_json("plan", "--example", "solea", "--objective", "min-time", "--json")
+    # Same code, same inputs: bit-identical totals.
+    assert traj.duration == cli["total"]["t"]
+    # Issue 10's acceptance bound (optimum 124.6 s + 2 %).
+    assert traj.duration <= 127.0
+    assert cybercar.planner_defaults()["objective"] == "paper"
+    capped = cybercar.plan(wp, objective="min-time", speed_max=1.0)
+    assert capped.duration > traj.duration
+    for key, value in [("speed_max", 0.0), ("jerk_max", float("nan")), ("objective", "fastest")]:
+        with pytest.raises(cybercar.PlanError, match=key):
+            cybercar.plan(wp, objective="min-time", **{key: value})
