@@ -1,18 +1,32 @@
-//! Planner benchmarks: planning the paper's 16-waypoint path (target < 1 ms), one reference
-//! sample (target < 100 ns) and one closest-point update of the path tracker.
+//! Planner benchmarks: planning the paper's 16-waypoint path (target < 1 ms), the same with the
+//! min-time objective (issue 10, target <= 20 ms), one reference sample (target < 100 ns) and one
+//! closest-point update of the path tracker.
 // criterion_group! generates an undocumented pub fn.
 #![allow(missing_docs)]
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use cybercar::example::SOLEA_NUNES_2006;
 use cybercar::path::ClosestPointTracker;
-use cybercar::planner::{plan, PlannerConfig};
+use cybercar::planner::{plan, Objective, PlannerConfig};
 
 fn planning(c: &mut Criterion) {
     let cfg = PlannerConfig::default();
     c.bench_function("plan_solea_16_waypoints", |b| {
         b.iter(|| plan(black_box(&SOLEA_NUNES_2006), black_box(&cfg)).unwrap())
     });
+}
+
+fn planning_min_time(c: &mut Criterion) {
+    let cfg = PlannerConfig {
+        objective: Objective::MinTime,
+        ..PlannerConfig::default()
+    };
+    let mut group = c.benchmark_group("min_time");
+    group.sample_size(20);
+    group.bench_function("plan_min_time_solea_16_waypoints", |b| {
+        b.iter(|| plan(black_box(&SOLEA_NUNES_2006), black_box(&cfg)).unwrap())
+    });
+    group.finish();
 }
 
 fn sampling(c: &mut Criterion) {
@@ -69,5 +83,5 @@ fn tracking(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, planning, sampling, tracking);
+criterion_group!(benches, planning, planning_min_time, sampling, tracking);
 criterion_main!(benches);

@@ -361,3 +361,32 @@ fn scenario_path_options_reach_the_planner_and_bad_ones_name_themselves() {
         assert!(err.contains(field), "{extra}: {err}");
     }
 }
+
+#[test]
+fn readme_comparison_rows_are_ordered_as_the_issue_says() {
+    // The README's table (printed with --nocapture): the paper loop, min-time at 0.28 and
+    // 0.315, peaks-only; each faster than the one before.
+    let rows = [
+        ("Table 2 here", PlannerConfig::default()),
+        ("min-time 0.28", min_time(0.28)),
+        ("min-time 0.315", min_time(0.315)),
+        (
+            "peaks-only",
+            PlannerConfig {
+                objective: Objective::PeaksOnly,
+                ..PlannerConfig::default()
+            },
+        ),
+    ];
+    let mut last = f64::INFINITY;
+    for (name, cfg) in rows {
+        let r = resample(&plan(&SOLEA_NUNES_2006, &cfg).unwrap());
+        let max_k = r.aw_segments.iter().cloned().fold(0.0, f64::max);
+        eprintln!(
+            "| {name} | {:.2} | {:.4} | {:.4} | {:.3} | {:.3} | {:.3} |",
+            r.t_fin, r.aw_total, max_k, r.peak_long, r.peak_lat, r.v_max
+        );
+        assert!(r.t_fin < last, "{name}");
+        last = r.t_fin;
+    }
+}

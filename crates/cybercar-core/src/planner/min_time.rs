@@ -48,8 +48,9 @@ use crate::trajectory::{SegmentPlan, Trajectory};
 use alloc::vec;
 use alloc::vec::Vec;
 
-/// Target spacing of the arc-length grid, m.
-pub const GRID_STEP_M: f64 = 0.12;
+/// Target spacing of the arc-length grid, m (0.2: on the paper's path 125.00 s at aw 0.28, against
+/// 125.04 s at 0.12 m; the recheck makes any grid feasible).
+pub const GRID_STEP_M: f64 = 0.2;
 
 /// Fewest grid intervals per segment.
 const MIN_INTERVALS: usize = 8;
