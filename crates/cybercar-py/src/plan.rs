@@ -80,8 +80,7 @@ fn config_from_options(
             "jerk_max" => c.jerk_max = number()?,
             "objective" => {
                 let name: String = value.extract().map_err(|_| {
-                    Failure::Plan("planner option objective must be a string".into())
-                        .into_pyerr(py)
+                    Failure::Plan("planner option objective must be a string".into()).into_pyerr(py)
                 })?;
                 c.objective = Objective::from_name(&name).ok_or_else(|| {
                     Failure::Plan(format!(

@@ -496,10 +496,16 @@ pub fn speed_profiles_figure(
         .enumerate()
         .map(|(i, (label, traj))| {
             let points: Vec<(f64, f64)> = traj.samples(PLAN_SAMPLE_S).map(|s| (s.s, s.v)).collect();
+            // The first (the paper loop) as the dashed reference, the rest in palette colours.
+            let kind = if i == 0 {
+                SeriesKind::Desired
+            } else {
+                SeriesKind::Other(i)
+            };
             Series {
                 label: label.clone(),
                 points: thin(points),
-                kind: SeriesKind::Other(i),
+                kind,
             }
         })
         .collect();
