@@ -62,9 +62,26 @@ fn run() -> anyhow::Result<()> {
     }
 }
 
+/// The error's context chain joined by `: `, each cause once: a cause whose text the message so
+/// far already ends with (an OS error that its wrapper prints too) is not repeated.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut msg = String::new();
+    for c in e.chain() {
+        let s = c.to_string();
+        if msg.ends_with(&s) {
+            continue;
+        }
+        if !msg.is_empty() {
+            msg.push_str(": ");
+        }
+        msg.push_str(&s);
+    }
+    msg
+}
+
 fn main() -> ExitCode {
     if let Err(e) = output::install_interrupt_handler() {
-        eprintln!("error: cannot handle SIGINT: {e}");
+        eprintln!("error: cannot handle SIGINT, SIGTERM and SIGHUP: {e}");
         return ExitCode::from(1);
     }
     match run() {
@@ -72,15 +89,11 @@ fn main() -> ExitCode {
         Err(e) => {
             let input = e.chain().any(|c| c.is::<InputError>());
             // One line: the whole context chain joined, so the user sees which input and what is wrong.
-            let msg = e
-                .chain()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(": ");
+            let msg = one_line(&e);
             eprintln!("error: {}", msg.replace('\n', " "));
             if output::interrupted() {
-                // 128 + SIGINT, as a shell reports a process ended by Ctrl-C.
-                ExitCode::from(130)
+                // 128 + the signal's number, as a shell reports a process ended by it.
+                ExitCode::from(output::exit_code_of_signal())
             } else if input {
                 ExitCode::from(2)
             } else {

@@ -1,4 +1,5 @@
-//! Output files written completely or not at all, and the Ctrl-C (SIGINT) flag that stops a run.
+//! Output files written completely or not at all, and the flag that a stop signal (SIGINT,
+//! SIGTERM, SIGHUP) raises to stop a run.
 //!
 //! Every file the CLI writes (MCAP logs, figures) goes to a temporary name in the target's own
 //! directory and is renamed onto the target only once it is complete: a reader never sees a
@@ -8,7 +9,8 @@
 use std::fs::File;
 use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, LazyLock};
 
 /// An error creating, writing or committing an output file.
 #[derive(Debug, thiserror::Error)]
@@ -98,28 +100,61 @@ impl AtomicFile {
     }
 }
 
-/// The run was stopped by Ctrl-C (SIGINT) before its outputs were complete.
+/// The run was stopped by a signal (SIGINT, SIGTERM or SIGHUP) before its outputs were complete.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("interrupted (SIGINT): no output written")]
+#[error("interrupted ({}): no output written", signal_name())]
 pub struct Interrupted;
 
-static INTERRUPT: AtomicBool = AtomicBool::new(false);
+/// Raised by a stop signal (shared with the handlers, which need an `Arc`).
+static INTERRUPT: LazyLock<Arc<AtomicBool>> = LazyLock::new(|| Arc::new(AtomicBool::new(false)));
+/// The number of the last stop signal received (0: none).
+static SIGNAL: LazyLock<Arc<AtomicUsize>> = LazyLock::new(|| Arc::new(AtomicUsize::new(0)));
 
-/// Installs the SIGINT handler: it only raises a flag, which long loops poll through
-/// [`interrupt_flag`], so they can drop their temporary files and exit non-zero.
+/// The signals that stop a run and clean up: Ctrl-C, `kill`'s default, a closed terminal.
+const STOP_SIGNALS: [i32; 3] = [
+    signal_hook::consts::SIGINT,
+    signal_hook::consts::SIGTERM,
+    signal_hook::consts::SIGHUP,
+];
+
+/// Installs the handlers of SIGINT, SIGTERM and SIGHUP: each only records its signal and raises
+/// a flag, which long loops poll through [`interrupt_flag`], so they can drop their temporary
+/// files and exit non-zero.
 pub fn install_interrupt_handler() -> anyhow::Result<()> {
-    ctrlc::set_handler(|| INTERRUPT.store(true, Ordering::SeqCst))?;
+    for sig in STOP_SIGNALS {
+        // The number first, so whoever sees the flag sees which signal raised it.
+        signal_hook::flag::register_usize(sig, Arc::clone(&SIGNAL), sig as usize)?;
+        signal_hook::flag::register(sig, Arc::clone(&INTERRUPT))?;
+    }
     Ok(())
 }
 
-/// The flag raised by SIGINT.
+/// The flag raised by a stop signal.
 pub fn interrupt_flag() -> &'static AtomicBool {
     &INTERRUPT
 }
 
-/// Whether SIGINT has arrived.
+/// Whether a stop signal has arrived.
 pub fn interrupted() -> bool {
     INTERRUPT.load(Ordering::SeqCst)
+}
+
+/// The name of the stop signal received (`signal` before any).
+pub fn signal_name() -> &'static str {
+    match SIGNAL.load(Ordering::SeqCst) as i32 {
+        signal_hook::consts::SIGTERM => "SIGTERM",
+        signal_hook::consts::SIGHUP => "SIGHUP",
+        signal_hook::consts::SIGINT => "SIGINT",
+        _ => "signal",
+    }
+}
+
+/// The exit code after a stop signal: 128 + its number (130 for SIGINT, 143 SIGTERM, 129 SIGHUP).
+pub fn exit_code_of_signal() -> u8 {
+    match SIGNAL.load(Ordering::SeqCst) {
+        n @ 1..=127 => 128 + n as u8,
+        _ => 130,
+    }
 }
 
 /// `Err(Interrupted)` once `flag` is raised.

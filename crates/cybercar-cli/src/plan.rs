@@ -76,7 +76,11 @@ impl PlanArgs {
     /// input becomes an [`InputError`] naming its source.
     pub fn waypoints_and_trajectory(&self) -> anyhow::Result<(Vec<Pose<f64>>, Trajectory<f64>)> {
         let (source, points) = self.load_waypoints()?;
+        crate::waypoints::check_ranges(&points, self.wheelbase)
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         let traj = plan(&points, &self.config())
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
+        cybercar_sim::ranges::check_plan(traj.length(), traj.duration())
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         Ok((points, traj))
     }

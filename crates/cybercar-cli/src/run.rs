@@ -34,6 +34,52 @@ pub fn fmt_metric(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_string(), |x| format!("{x:.4}"))
 }
 
+/// The Table 4 column a scenario reproduces (`solea-a` .. `solea-g`: "A" .. "G"), if any.
+pub fn paper_case(name: &str) -> Option<&'static str> {
+    let letter = name.strip_prefix("solea-")?;
+    cybercar_sim::table4::CASES
+        .iter()
+        .copied()
+        .find(|c| c.eq_ignore_ascii_case(letter))
+}
+
+/// The metrics that apply to the run (those with a value: after the run's finite check, every
+/// metric its kind reports has one), one a line, with the paper's Table 4 value beside each
+/// where the scenario reproduces a paper case and the paper prints one.
+pub fn metrics_table(name: &str, metrics: &cybercar_sim::table4::Metrics) -> String {
+    let case = paper_case(name);
+    let paper = case.map(|_| cybercar_sim::table4::paper());
+    let rows: Vec<(&String, f64)> = metrics
+        .iter()
+        .filter_map(|(k, v)| v.map(|v| (k, v)))
+        .collect();
+    let width = rows.iter().map(|(k, _)| k.len()).max().unwrap_or(6).max(6);
+    let mut out = String::new();
+    if let Some(c) = case {
+        out.push_str(&format!(
+            "  {:<width$}  {:>12}  {:>12}\n",
+            "metric",
+            "value",
+            format!("paper ({c})")
+        ));
+    }
+    for (k, v) in rows {
+        let theirs = match (&paper, case) {
+            (Some(p), Some(c)) => p.get(k.as_str()).and_then(|col| col[c]),
+            _ => None,
+        };
+        match theirs {
+            Some(t) => out.push_str(&format!(
+                "  {k:<width$}  {:>12}  {:>12}\n",
+                fmt_metric(Some(v)),
+                fmt_metric(Some(t))
+            )),
+            None => out.push_str(&format!("  {k:<width$}  {:>12}\n", fmt_metric(Some(v)))),
+        }
+    }
+    out
+}
+
 /// Runs `cybercar run`.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let sc = load(&args.scenario, args.seed)?;
@@ -46,10 +92,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         out.push('\n');
     } else {
         out.push_str(&format!("scenario {}: {}\n", sc.name, sc.description));
-        let width = log.metrics.keys().map(|k| k.len()).max().unwrap_or(0);
-        for (k, v) in &log.metrics {
-            out.push_str(&format!("  {k:<width$}  {:>12}\n", fmt_metric(*v)));
-        }
+        out.push_str(&metrics_table(&sc.name, &log.metrics));
     }
     // One write of the whole output: nothing partial on stdout if formatting failed above.
     std::io::stdout().lock().write_all(out.as_bytes())?;

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use cybercar_sim::plan::Plan;
 use cybercar_sim::runner::Simulation;
 use cybercar_sim::{RunLog, Scenario};
@@ -43,7 +42,35 @@ pub fn simulate(scenario: &Scenario) -> anyhow::Result<RunLog> {
         }
     }
     check(flag)?;
-    Ok(sim.finish())
+    let log = sim.finish();
+    // A run that overflowed (NaN or infinite state, log or metric) is the input's fault.
+    cybercar_sim::finite::check_run(scenario, &log).map_err(crate::InputError::from_display)?;
+    Ok(log)
+}
+
+/// An unusable output path (a missing directory, a file where a directory is wanted, a read-only
+/// place) is the user's input: one line, exit 2. Other failures keep their chain (exit 1).
+fn figure_error(dir: &std::path::Path, e: crate::figures::FigureError) -> anyhow::Error {
+    use crate::figures::FigureError;
+    match e {
+        FigureError::Dir { .. } | FigureError::Output(_) => {
+            crate::InputError::from_display(format!("--figures {}: {e}", dir.display()))
+        }
+        FigureError::Interrupted(i) => anyhow::Error::new(i),
+        e => anyhow::Error::new(e).context(format!("--figures {}", dir.display())),
+    }
+}
+
+/// As [`figure_error`], for `--mcap`.
+fn mcap_error(path: &std::path::Path, e: crate::mcap_log::McapLogError) -> anyhow::Error {
+    use crate::mcap_log::McapLogError;
+    match e {
+        McapLogError::Output(_) => {
+            crate::InputError::from_display(format!("--mcap {}: {e}", path.display()))
+        }
+        McapLogError::Interrupted(i) => anyhow::Error::new(i),
+        e => anyhow::Error::new(e).context(format!("--mcap {}", path.display())),
+    }
 }
 
 /// Writes the outputs asked for; all are complete or none is written (the figures are rendered
@@ -54,7 +81,7 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
         Some(dir) => {
             let figs = crate::figures::run_figures(log)?;
             let pending = crate::figures::render_figures(&figs, dir, flag)
-                .with_context(|| format!("--figures {}", dir.display()))?;
+                .map_err(|e| figure_error(dir, e))?;
             Some((dir, pending))
         }
         None => None,
@@ -66,7 +93,7 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
             ..Default::default()
         };
         let s = crate::mcap_log::write_run_mcap(log, path, &opts, flag)
-            .with_context(|| format!("--mcap {}", path.display()))?;
+            .map_err(|e| mcap_error(path, e))?;
         mcap_written = Some(s);
     }
     let figures_written = match figures {
@@ -77,7 +104,7 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
                     // Best effort: the figure error is the one worth reporting.
                     let _ = std::fs::remove_file(&s.path);
                 }
-                return Err(anyhow::Error::new(e).context(format!("--figures {}", dir.display())));
+                return Err(figure_error(dir, e));
             }
         },
         None => None,

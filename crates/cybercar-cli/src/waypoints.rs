@@ -42,6 +42,31 @@ pub enum WaypointFileError {
     },
 }
 
+/// Checks the waypoints (count, coordinates, headings) and `--wheelbase` against the scenario
+/// ranges of `cybercar_sim::ranges` (the same as a scenario's `path.waypoints` and `car.wheelbase_m`).
+pub fn check_ranges(
+    points: &[Pose<f64>],
+    wheelbase: Option<f64>,
+) -> Result<(), cybercar_sim::SimError> {
+    use cybercar_sim::ranges::{check, MAX_WAYPOINTS};
+    if let Some(l) = wheelbase {
+        check("car.wheelbase_m", "--wheelbase", l)?;
+    }
+    if points.len() > MAX_WAYPOINTS {
+        return Err(cybercar_sim::SimError::invalid(
+            "waypoints",
+            format!("{} waypoints, at most {MAX_WAYPOINTS}", points.len()),
+        ));
+    }
+    for (i, p) in points.iter().enumerate() {
+        let n = format!("waypoints[{i}]");
+        check("path.waypoints[i] x, y", &n, p.x)?;
+        check("path.waypoints[i] x, y", &n, p.y)?;
+        check("path.waypoints[i] theta", &n, p.theta)?;
+    }
+    Ok(())
+}
+
 /// Reads the waypoints of `path`: TOML if the name ends in `.toml`, JSON otherwise.
 pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
     let shown = path.display().to_string();

@@ -38,6 +38,16 @@ pub enum SimError {
     /// A controller configuration was rejected by the core.
     #[error("controller: {0}")]
     Controller(String),
+    /// The run's state, log or a metric became non-finite (NaN or infinite): the scenario's
+    /// numbers overflow the simulation. Reported after the run, instead of its results.
+    #[error("the run became non-finite: {what}{}; the scenario's values overflow the simulation",
+        time_s.map_or(String::new(), |t| format!(" at t = {t} s")))]
+    NonFinite {
+        /// What was found non-finite first (a metric or a logged channel field).
+        what: String,
+        /// Simulated time of the first non-finite logged sample, s (none for a metric).
+        time_s: Option<f64>,
+    },
 }
 
 impl SimError {

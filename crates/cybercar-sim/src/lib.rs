@@ -26,6 +26,7 @@
 //! path's own turn rate (`solea-d`..`f`), the polar baseline's pole (`solea-g`).
 pub mod actuators;
 pub mod error;
+pub mod finite;
 pub mod integrate;
 pub mod laws;
 pub mod log;
@@ -33,6 +34,7 @@ pub mod metrics;
 pub mod noise;
 pub mod plan;
 pub mod plants;
+pub mod ranges;
 pub mod runner;
 pub mod scenario;
 pub mod table4;

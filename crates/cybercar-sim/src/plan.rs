@@ -39,6 +39,7 @@ impl Plan {
             ..PlannerConfig::default()
         };
         let trajectory = plan(&poses, &cfg).map_err(|e| SimError::Planner(e.to_string()))?;
+        crate::ranges::check_plan(trajectory.length(), trajectory.duration())?;
         let polyline = trajectory
             .path()
             .points(POLYLINE_STEP_M)

@@ -32,7 +32,9 @@ pub fn run(scenario: &Scenario) -> Result<RunLog, SimError> {
     let plan = Plan::for_scenario(scenario)?;
     let mut sim = Simulation::new(scenario, plan.as_ref())?;
     while sim.step() {}
-    Ok(sim.finish())
+    let log = sim.finish();
+    crate::finite::check_run(scenario, &log)?;
+    Ok(log)
 }
 
 /// Column buffer of one channel, preallocated.
@@ -214,6 +216,7 @@ impl<'p> Simulation<'p> {
             ));
         }
         let steps = steps_f as u64;
+        crate::ranges::check_work(steps, sc.substeps, knob)?;
         let cap = (steps as usize).div_ceil(sc.log_decimation) + 1;
         if cap.saturating_mul(LOG_COLUMNS) > MAX_LOG_VALUES {
             return Err(SimError::invalid(

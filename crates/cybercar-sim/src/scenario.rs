@@ -769,7 +769,7 @@ impl Scenario {
             "metrics.converge_direction_rad",
             self.metrics.converge_direction_rad,
         )?;
-        Ok(())
+        crate::ranges::validate(self)
     }
 }
 

@@ -29,7 +29,13 @@ pub struct SweepArgs {
     /// Print the distributions as CSV.
     #[arg(long)]
     pub csv: bool,
+    /// Exit 0 even when some runs failed (they are still reported, and counted in the output).
+    #[arg(long)]
+    pub keep_going: bool,
 }
+
+/// Failed runs named on stderr, at most.
+pub const MAX_FAILURE_LINES: usize = 20;
 
 /// The largest `--seeds`.
 pub const MAX_SEEDS: u64 = 1_000_000;
@@ -114,5 +120,34 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         report.throughput(),
         report.threads
     );
-    Ok(())
+    failures(&report, args.keep_going)
+}
+
+/// One stderr line per failed run (at most [`MAX_FAILURE_LINES`], then a count), and an input
+/// error unless `keep_going`: a sweep whose runs failed does not exit 0 by default.
+fn failures(report: &super::SweepReport, keep_going: bool) -> anyhow::Result<()> {
+    let failed: usize = report.combinations.iter().map(|c| c.failed).sum();
+    if failed == 0 {
+        return Ok(());
+    }
+    let mut shown = 0;
+    for c in &report.combinations {
+        let label = super::combo_label(&c.set);
+        for e in &c.errors {
+            if shown < MAX_FAILURE_LINES {
+                eprintln!("sweep: failed: {label}: {}", e.replace('\n', " "));
+                shown += 1;
+            }
+        }
+    }
+    if failed > shown {
+        eprintln!("sweep: ... and {} more failed runs", failed - shown);
+    }
+    if keep_going {
+        return Ok(());
+    }
+    Err(crate::InputError::from_display(format!(
+        "{failed} of {} runs failed (--keep-going to exit 0 anyway)",
+        report.total_runs()
+    )))
 }

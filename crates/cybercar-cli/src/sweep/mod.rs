@@ -198,7 +198,7 @@ pub fn stderr_is_terminal() -> bool {
     std::io::stderr().is_terminal()
 }
 
-fn combo_label(set: &BTreeMap<String, String>) -> String {
+pub(crate) fn combo_label(set: &BTreeMap<String, String>) -> String {
     if set.is_empty() {
         "(scenario as defined)".to_string()
     } else {
@@ -270,7 +270,9 @@ pub fn format_json(r: &SweepReport) -> String {
     serde_json::to_string_pretty(r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
-/// The report as CSV: `combination,metric,n,mean,p95,max` (empty cells where not applicable).
+/// The report as CSV: `combination,metric,n,mean,p95,max` (empty cells where not applicable). A
+/// combination with failed runs has a row `failed_runs` with their count in `n` (and no other
+/// rows when every run failed), so a failed combination is never silently missing.
 pub fn format_csv(r: &SweepReport) -> String {
     let mut out = String::from("combination,metric,n,mean,p95,max\n");
     for c in &r.combinations {
@@ -293,6 +295,9 @@ pub fn format_csv(r: &SweepReport) -> String {
                 )),
                 None => out.push_str(&format!("{label},{k},0,,,\n")),
             }
+        }
+        if c.failed > 0 {
+            out.push_str(&format!("{label},failed_runs,{},,,\n", c.failed));
         }
     }
     out
