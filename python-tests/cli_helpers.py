@@ -1,6 +1,7 @@
 """Helpers of the CLI tests: the release binary, running it, and scenario files derived from the
 built-ins. (A module of its own name, not conftest: the bindings' tests have a conftest too.)"""
 
+import json
 import os
 import subprocess
 import tomllib
@@ -10,10 +11,27 @@ REPO = Path(__file__).resolve().parents[1]
 SCENARIOS = REPO / "crates" / "cybercar-sim" / "scenarios"
 
 
+def target_dir() -> Path:
+    """Cargo's target directory: CARGO_TARGET_DIR if set, else what `cargo metadata` reports
+    (a config file may move it too), else the checkout's target/."""
+    env = os.environ.get("CARGO_TARGET_DIR")
+    if env:
+        return Path(env) if Path(env).is_absolute() else REPO / env
+    try:
+        out = subprocess.run(
+            ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+            cwd=REPO, capture_output=True, text=True, timeout=120, check=True,
+        ).stdout
+        return Path(json.loads(out)["target_directory"])
+    except (OSError, subprocess.SubprocessError, ValueError, KeyError):
+        return REPO / "target"
+
+
 def binary() -> Path:
-    """target/release/cybercar (scripts/test-all.sh builds it first); CYBERCAR_BIN overrides."""
+    """The release cybercar in Cargo's target directory (scripts/test-all.sh builds it first and
+    passes it as CYBERCAR_BIN, which overrides)."""
     override = os.environ.get("CYBERCAR_BIN")
-    return Path(override) if override else REPO / "target" / "release" / "cybercar"
+    return Path(override) if override else target_dir() / "release" / "cybercar"
 
 
 def run_cli(exe: Path, *args: str, check: bool = True, timeout: float = 600) -> subprocess.CompletedProcess:

@@ -20,6 +20,9 @@ if [ -d python-tests ] || [ -d crates/cybercar-py ]; then
   echo "== pytest"
   # The CLI binary the Python tests drive (MCAP files, SIGINT) is the release build.
   cargo build --release -p cybercar-cli
+  # The binary wherever Cargo puts it (CARGO_TARGET_DIR or a config may move target/).
+  CYBERCAR_BIN="$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')/release/cybercar"
+  export CYBERCAR_BIN
   paths=()
   [ -d python-tests ] && paths+=(python-tests)
   [ -d crates/cybercar-py/tests ] && paths+=(crates/cybercar-py/tests)

@@ -59,7 +59,7 @@ pub fn check_ranges(
         ));
     }
     for (i, p) in points.iter().enumerate() {
-        let n = format!("waypoints[{i}]");
+        let n = format!("waypoint {i}");
         check("path.waypoints[i] x, y", &n, p.x)?;
         check("path.waypoints[i] x, y", &n, p.y)?;
         check("path.waypoints[i] theta", &n, p.theta)?;

@@ -80,10 +80,31 @@ fn table_output_is_aligned() {
     let (code, out, err) = cybercar(&["run", "soysal-fig6"]);
     assert_eq!(code, 0, "{err}");
     let rows: Vec<&str> = out.lines().skip(1).collect();
-    assert!(rows.len() >= 20);
+    // Only the metrics an AGV reference run reports (issue 13): the velocity and direction
+    // errors, torque peaks and chattering, convergence, duration, recovery: no rows of `-`.
+    assert!(rows.len() >= 8, "{out}");
+    assert!(rows.iter().all(|r| !r.trim_end().ends_with('-')), "{out}");
+    assert!(!out.contains("max_lateral_error_m"), "{out}");
+    assert!(out.contains("rms_velocity_error_m_s"), "{out}");
     // Values are right-aligned in one column: every row has the same length.
     let len = rows[0].len();
     assert!(rows.iter().all(|r| r.len() == len), "{out}");
+}
+
+#[test]
+fn a_paper_case_prints_the_papers_value_beside_ours() {
+    let (code, out, err) = cybercar(&["run", "solea-d"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.lines().nth(1).unwrap().contains("paper (D)"), "{out}");
+    // Table 4 column D: max lateral error 0.0341 m (the paper's printed value).
+    let row = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("max_lateral_error_m"))
+        .unwrap();
+    assert!(row.trim_end().ends_with("0.0341"), "{row}");
+    // Path following: the longitudinal rows do not apply and are not printed.
+    assert!(!out.contains("longitudinal_error"), "{out}");
+    assert!(out.lines().all(|l| !l.trim_end().ends_with(" -")), "{out}");
 }
 
 #[test]

@@ -21,6 +21,8 @@ fn failure(e: SimError) -> Failure {
         | SimError::UnknownScenario(_) => Failure::Scenario(msg),
         // The file exists but the OS refuses it: the environment's fault, not the scenario's.
         SimError::Io { .. } => Failure::Simulation(msg),
+        // A run whose state or a metric overflowed: the issue-13 contract's SimulationError.
+        SimError::NonFinite { .. } => Failure::Simulation(msg),
         _ => Failure::Scenario(msg),
     }
 }

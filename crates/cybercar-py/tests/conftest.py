@@ -1,6 +1,7 @@
 """Shared fixtures: the release CLI binary the Python results are compared with."""
 
 import json
+import os
 import subprocess
 from pathlib import Path
 from typing import Any, List
@@ -8,7 +9,29 @@ from typing import Any, List
 import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
-CLI = ROOT / "target" / "release" / "cybercar"
+
+
+def _cli() -> Path:
+    """The release binary: CYBERCAR_BIN (scripts/test-all.sh sets it), else the release build in
+    CARGO_TARGET_DIR or the target directory `cargo metadata` reports."""
+    if os.environ.get("CYBERCAR_BIN"):
+        return Path(os.environ["CYBERCAR_BIN"])
+    env = os.environ.get("CARGO_TARGET_DIR")
+    if env:
+        target = Path(env) if Path(env).is_absolute() else ROOT / env
+    else:
+        try:
+            out = subprocess.run(
+                ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+                cwd=ROOT, capture_output=True, text=True, timeout=120, check=True,
+            ).stdout
+            target = Path(json.loads(out)["target_directory"])
+        except (OSError, subprocess.SubprocessError, ValueError, KeyError):
+            target = ROOT / "target"
+    return target / "release" / "cybercar"
+
+
+CLI = _cli()
 
 
 def run_cli(*args: str, expect: int = 0) -> subprocess.CompletedProcess:

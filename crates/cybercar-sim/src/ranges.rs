@@ -30,7 +30,12 @@ pub struct Range {
 }
 
 const fn r(field: &'static str, lo: f64, hi: f64, unit: &'static str) -> Range {
-    Range { field, lo, hi, unit }
+    Range {
+        field,
+        lo,
+        hi,
+        unit,
+    }
 }
 
 /// Largest coordinate magnitude of a pose or waypoint, m (100 km: a city's extent).
@@ -57,9 +62,19 @@ pub const RANGES: &[Range] = &[
     r("log_decimation", 1.0, 1e6, ""),
     r("initial_pose.x", -MAX_COORD_M, MAX_COORD_M, "m"),
     r("initial_pose.y", -MAX_COORD_M, MAX_COORD_M, "m"),
-    r("initial_pose.theta", -MAX_HEADING_RAD, MAX_HEADING_RAD, "rad"),
+    r(
+        "initial_pose.theta",
+        -MAX_HEADING_RAD,
+        MAX_HEADING_RAD,
+        "rad",
+    ),
     r("path.waypoints[i] x, y", -MAX_COORD_M, MAX_COORD_M, "m"),
-    r("path.waypoints[i] theta", -MAX_HEADING_RAD, MAX_HEADING_RAD, "rad"),
+    r(
+        "path.waypoints[i] theta",
+        -MAX_HEADING_RAD,
+        MAX_HEADING_RAD,
+        "rad",
+    ),
     r("car.wheelbase_m", 0.1, 20.0, "m"),
     r("car.steering_damping", 0.05, 20.0, ""),
     r("car.steering_natural_frequency_rad_s", 0.1, 1000.0, "rad/s"),
@@ -79,7 +94,12 @@ pub const RANGES: &[Range] = &[
     r("agv.encoder_counts_per_turn", 1.0, 1e6, ""),
     r("reference.velocity.offset", -20.0, 20.0, "m/s"),
     r("reference.velocity.amplitude", -20.0, 20.0, "m/s"),
-    r("reference.direction.offset", -MAX_HEADING_RAD, MAX_HEADING_RAD, "rad"),
+    r(
+        "reference.direction.offset",
+        -MAX_HEADING_RAD,
+        MAX_HEADING_RAD,
+        "rad",
+    ),
     r("reference.direction.amplitude", -100.0, 100.0, "rad"),
     r("reference.*.period_s", 1e-2, MAX_TIME_S, "s"),
     r("reference.*.start_s", 0.0, MAX_TIME_S, "s"),
@@ -245,7 +265,11 @@ pub fn validate(sc: &Scenario) -> Result<(), SimError> {
     }
     for (i, l) in sc.loads.iter().enumerate() {
         check("loads[i].time_s", &format!("loads[{i}].time_s"), l.time_s)?;
-        check("loads[i].mass_kg", &format!("loads[{i}].mass_kg"), l.mass_kg)?;
+        check(
+            "loads[i].mass_kg",
+            &format!("loads[{i}].mass_kg"),
+            l.mass_kg,
+        )?;
     }
     let m = &sc.metrics;
     check(
@@ -334,7 +358,11 @@ mod tests {
         for (i, r) in RANGES.iter().enumerate() {
             assert!(r.lo <= r.hi, "{}", r.field);
             assert_eq!(range(r.field), *r);
-            assert!(RANGES[..i].iter().all(|q| q.field != r.field), "{}", r.field);
+            assert!(
+                RANGES[..i].iter().all(|q| q.field != r.field),
+                "{}",
+                r.field
+            );
         }
     }
 
@@ -342,7 +370,10 @@ mod tests {
     fn error_names_field_value_and_range() {
         let e = check("car.wheelbase_m", "car.wheelbase_m", 1e300).unwrap_err();
         let s = e.to_string();
-        assert!(s.contains("`car.wheelbase_m`") && s.contains("1e300"), "{s}");
+        assert!(
+            s.contains("`car.wheelbase_m`") && s.contains("1e300"),
+            "{s}"
+        );
         assert!(s.contains("[1e-1, 2e1] m"), "{s}");
         assert!(check("car.wheelbase_m", "x", f64::NAN).is_err());
         assert!(check("car.wheelbase_m", "x", 5e-324).is_err());

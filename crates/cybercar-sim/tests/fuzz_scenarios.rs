@@ -68,9 +68,26 @@ fn hostile() -> bool {
     HOSTILE.with(|h| h.get())
 }
 
+/// One of `choices`; the last is invalid and is picked only in hostile documents.
+fn pick(choices: &'static [&'static str]) -> BoxedStrategy<String> {
+    let n = if hostile() {
+        choices.len()
+    } else {
+        choices.len() - 1
+    };
+    proptest::sample::select(&choices[..n])
+        .prop_map(str::to_string)
+        .boxed()
+}
+
 /// A float field's value: mostly inside `lo..hi`, sometimes an edge or a wrong type.
 fn num(lo: f64, hi: f64) -> BoxedStrategy<String> {
     if !hostile() {
+        // Clean documents keep mostly inside: the generator's bounds straddle the documented
+        // ranges' ends on purpose, the clean ones mostly stay off them.
+        let lo2 = if lo > 0.0 { lo * 3.0 } else { lo * 0.6 };
+        let hi2 = if hi > 0.0 { hi * 0.6 } else { hi * 3.0 };
+        let (lo, hi) = if lo2 < hi2 { (lo2, hi2) } else { (lo, hi) };
         return (lo..hi).prop_map(|v| format!("{v:?}")).boxed();
     }
     prop_oneof![
@@ -103,7 +120,10 @@ fn field(key: &'static str, v: BoxedStrategy<String>) -> BoxedStrategy<String> {
 
 /// A section's body from its fields, sometimes with an unknown key.
 fn body(fields: Vec<BoxedStrategy<String>>) -> BoxedStrategy<String> {
-    (fields, prop::bool::weighted(if hostile() { 0.03 } else { 0.0 }))
+    (
+        fields,
+        prop::bool::weighted(if hostile() { 0.03 } else { 0.0 }),
+    )
         .prop_map(|(f, bogus)| {
             let mut s = f.concat();
             if bogus {
@@ -169,7 +189,7 @@ fn agv() -> BoxedStrategy<String> {
         field("encoder_counts_per_turn", int(0, 100_000)),
         field("encoder_decoding", int(0, 5)),
         field("speed_window", int(0, 80)),
-        field("quantise", proptest::sample::select(&["true", "false", "1"][..]).prop_map(str::to_string).boxed()),
+        field("quantise", pick(&["true", "false", "1"])),
     ])
 }
 
@@ -184,8 +204,7 @@ const ALL_KINDS: &[&str] = &[
 ];
 
 fn controller(kinds: &'static [&'static str]) -> BoxedStrategy<String> {
-    let kind = proptest::sample::select(kinds)
-    .prop_map(|k| format!("kind = {k}\n"));
+    let kind = proptest::sample::select(kinds).prop_map(|k| format!("kind = {k}\n"));
     // A few gains (the core configs own their ranges; the contract holds whatever they are).
     (
         kind,
@@ -203,7 +222,7 @@ fn controller(kinds: &'static [&'static str]) -> BoxedStrategy<String> {
 }
 
 fn signal() -> BoxedStrategy<String> {
-    let kind = proptest::sample::select(&["\"sine\"", "\"square\"", "\"constant\"", "\"ramp\""][..]);
+    let kind = pick(&["\"sine\"", "\"square\"", "\"constant\"", "\"ramp\""]);
     (
         kind,
         num(-2.0, 2.0),
@@ -212,7 +231,9 @@ fn signal() -> BoxedStrategy<String> {
         num(0.0, 10.0),
     )
         .prop_map(|(k, o, a, p, s)| {
-            format!("{{ kind = {k}, offset = {o}, amplitude = {a}, period_s = {p}, start_s = {s} }}")
+            format!(
+                "{{ kind = {k}, offset = {o}, amplitude = {a}, period_s = {p}, start_s = {s} }}"
+            )
         })
         .boxed()
 }
@@ -231,11 +252,11 @@ fn reference() -> BoxedStrategy<String> {
 
 fn disturbances() -> BoxedStrategy<String> {
     let one = (
-        proptest::sample::select(&["\"step\"", "\"pulse\"", "\"ramp\""][..]),
+        pick(&["\"step\"", "\"pulse\"", "\"ramp\""]),
         num(0.0, 2.0),
         num(0.0, 1.0),
         num(-10.0, 10.0),
-        proptest::sample::select(&["\"right\"", "\"left\"", "\"both\"", "\"front\""][..]),
+        pick(&["\"right\"", "\"left\"", "\"both\"", "\"front\""]),
     )
         .prop_map(|(k, s, d, t, w)| {
             format!(
@@ -293,9 +314,12 @@ fn path_clean() -> BoxedStrategy<String> {
 
 fn top() -> BoxedStrategy<String> {
     body(vec![
-        prop::option::weighted(if hostile() { 0.97 } else { 0.9999 }, Just("\"fuzz\"".to_string()))
-            .prop_map(|n| n.map_or(String::new(), |n| format!("name = {n}\n")))
-            .boxed(),
+        prop::option::weighted(
+            if hostile() { 0.97 } else { 0.9999 },
+            Just("\"fuzz\"".to_string()),
+        )
+        .prop_map(|n| n.map_or(String::new(), |n| format!("name = {n}\n")))
+        .boxed(),
         field("description", Just("\"generated\"".to_string()).boxed()),
         // Cheap periods and durations mostly, so that many accepted cases also run.
         field("period_s", num(1e-3, 0.05)),
@@ -328,9 +352,7 @@ fn doc() -> BoxedStrategy<String> {
         field("hold_s", num(1e-3, 0.1)),
         field(
             "entry",
-            proptest::sample::select(&["\"steering\"", "\"speed\"", "\"both\"", "\"none\""][..])
-                .prop_map(str::to_string)
-                .boxed(),
+            pick(&["\"steering\"", "\"speed\"", "\"both\"", "\"none\""]),
         ),
         field("position_std_m", num(0.0, 0.5)),
         field("heading_std_rad", num(0.0, 0.2)),
@@ -352,9 +374,7 @@ fn doc() -> BoxedStrategy<String> {
         disturbances(),
         loads(),
     )
-        .prop_map(|(top, p, v, c, ip, n, r, m, d, l)| {
-            [top, p, v, c, ip, n, r, m, d, l].concat()
-        })
+        .prop_map(|(top, p, v, c, ip, n, r, m, d, l)| [top, p, v, c, ip, n, r, m, d, l].concat())
         .boxed()
 }
 
@@ -369,7 +389,13 @@ fn check_doc(doc: &str) -> Result<(), TestCaseError> {
     let sc = match Scenario::from_toml(doc, "fuzz") {
         Err(e) => {
             let msg = e.to_string();
-            prop_assert!(!msg.is_empty() && !msg.contains('\n'), "not one line: {msg:?}");
+            prop_assert!(
+                !msg.is_empty() && !msg.contains('\n'),
+                "not one line: {msg:?}"
+            );
+            if std::env::var_os("FUZZ_VERBOSE").is_some() && !doc.contains("bogus") {
+                eprintln!("REJECT {msg}");
+            }
             REJECTED.fetch_add(1, Ordering::Relaxed);
             return Ok(());
         }
@@ -436,8 +462,14 @@ fn generated_scenarios_keep_the_contract() {
     };
     let mut runner = TestRunner::new(config);
     let result = runner.run(&scenario_doc(), |doc| check_doc(&doc));
-    let (acc, rej) = (ACCEPTED.load(Ordering::Relaxed), REJECTED.load(Ordering::Relaxed));
-    let (ok, err) = (RAN_OK.load(Ordering::Relaxed), RAN_ERR.load(Ordering::Relaxed));
+    let (acc, rej) = (
+        ACCEPTED.load(Ordering::Relaxed),
+        REJECTED.load(Ordering::Relaxed),
+    );
+    let (ok, err) = (
+        RAN_OK.load(Ordering::Relaxed),
+        RAN_ERR.load(Ordering::Relaxed),
+    );
     eprintln!("fuzz: {rej} rejected, {acc} accepted, of which {ok} ran to finite results and {err} stopped with a typed error");
     if let Err(e) = result {
         panic!("{e}");
@@ -468,7 +500,9 @@ fn kept_regressions_keep_their_outcome() {
         let outcome = Scenario::from_toml(&text, "regression").and_then(|sc| runner::run(&sc));
         match expect {
             "# expect: error" => {
-                let e = outcome.err().unwrap_or_else(|| panic!("{}: accepted", path.display()));
+                let e = outcome
+                    .err()
+                    .unwrap_or_else(|| panic!("{}: accepted", path.display()));
                 assert!(!e.to_string().contains('\n'), "{}: {e}", path.display());
             }
             "# expect: finite" => {

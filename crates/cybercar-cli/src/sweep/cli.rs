@@ -71,7 +71,9 @@ fn check_size(
 fn run_one(base: &Scenario, seed: u64) -> Result<Metrics, String> {
     let mut sc = base.clone();
     sc.seed = seed;
-    sc.log_decimation = usize::MAX / 2;
+    // The largest decimation the ranges allow: the log keeps a sample per 1e6 steps (the
+    // metrics use every step whatever it is).
+    sc.log_decimation = cybercar_sim::ranges::range("log_decimation").hi as usize;
     runner::run(&sc)
         .map(|log| log.metrics)
         .map_err(|e| e.to_string())
