@@ -1,9 +1,12 @@
-"""SIGINT sent to the real binary part-way through `cybercar run --mcap`: afterwards the target
-path holds either nothing or a complete MCAP file, and no temporary file is left behind."""
+"""SIGINT, SIGTERM and SIGHUP sent to the real binary part-way through `cybercar run --mcap`:
+afterwards the target path holds either nothing or a complete MCAP file, and no temporary file is
+left behind (issue 13: SIGTERM and SIGHUP used to leave the hidden temporary file)."""
 
 import signal
 import subprocess
 import time
+
+import pytest
 
 from mcap.reader import make_reader
 
@@ -19,7 +22,8 @@ def complete(path):
     return summary is not None and n == summary.statistics.message_count
 
 
-def test_sigint_leaves_a_complete_file_or_none(cybercar_bin, tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=lambda s: s.name)
+def test_a_stop_signal_leaves_a_complete_file_or_none(cybercar_bin, tmp_path, sig):
     scenario = tmp_path / "long.toml"
     # 300 s at 1 kHz, every 10th step logged: about a second of simulating and writing in
     # release, so signals at fractions of that land in both phases.
@@ -41,18 +45,18 @@ def test_sigint_leaves_a_complete_file_or_none(cybercar_bin, tmp_path):
         target = out_dir / "run.mcap"
         proc = subprocess.Popen(args + [str(target)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         time.sleep(fraction * full)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=120)
         names = [p.name for p in out_dir.iterdir()]
         if proc.returncode == 0:
             assert names == ["run.mcap"] and complete(target), (fraction, names)
         else:
-            # Interrupted: exit 130 (128 + SIGINT), nothing at the target, no temp file. A signal
-            # that beats the handler's installation at start-up ends the process by default
-            # (-SIGINT), before any file could exist.
-            assert proc.returncode in (130, -signal.SIGINT), (fraction, proc.returncode, err)
-            if proc.returncode == 130:
-                assert b"interrupted" in err
+            # Interrupted: exit 128 + the signal's number (130 SIGINT, 143 SIGTERM, 129 SIGHUP),
+            # nothing at the target, no temp file. A signal that beats the handler's installation
+            # at start-up ends the process by default (-sig), before any file could exist.
+            assert proc.returncode in (128 + sig, -sig), (fraction, proc.returncode, err)
+            if proc.returncode == 128 + sig:
+                assert b"interrupted (" + sig.name.encode() + b")" in err
             assert names == [], (fraction, names)
             interrupted += 1
     assert interrupted >= 1, "at least the early signals must land during the run"

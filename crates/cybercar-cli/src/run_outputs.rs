@@ -37,7 +37,7 @@ pub fn simulate(scenario: &Scenario) -> anyhow::Result<RunLog> {
     let mut k = 0u64;
     while sim.step() {
         k += 1;
-        if k % POLL_STEPS == 0 {
+        if k.is_multiple_of(POLL_STEPS) {
             check(flag)?;
         }
     }

@@ -326,6 +326,15 @@ pub fn check_plan(length_m: f64, duration_s: f64) -> Result<(), SimError> {
     Ok(())
 }
 
+/// A number for the table: plain between 1e-3 and 1e4, else in exponent form.
+fn show(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// A markdown table of [`RANGES`] (the README's).
 pub fn markdown_table() -> String {
     let mut s = String::from("| field | min | max | unit |\n| --- | --- | --- | --- |\n");
@@ -333,8 +342,8 @@ pub fn markdown_table() -> String {
         s.push_str(&format!(
             "| `{}` | {} | {} | {} |\n",
             r.field,
-            r.lo,
-            r.hi,
+            show(r.lo),
+            show(r.hi),
             if r.unit.is_empty() { "-" } else { r.unit }
         ));
     }
@@ -379,6 +388,16 @@ mod tests {
         assert!(check("car.wheelbase_m", "x", 5e-324).is_err());
         assert_eq!(check("car.wheelbase_m", "x", 0.1), Ok(()));
         assert_eq!(check("car.wheelbase_m", "x", 20.0), Ok(()));
+    }
+
+    #[test]
+    fn the_readme_lists_every_range() {
+        let readme = include_str!("../../../README.md");
+        let table = markdown_table();
+        assert!(
+            readme.contains(&table),
+            "README's range table is stale:\n{table}"
+        );
     }
 
     #[test]
