@@ -24,7 +24,7 @@ pub enum Example {
 #[derive(clap::Args, Debug)]
 pub struct PlanArgs {
     /// Waypoint file: JSON (or TOML if it ends in .toml) with a top-level `waypoints` array of
-    /// objects with x [m], y [m], theta [rad]; other keys are ignored.
+    /// objects with x (m), y (m), theta (rad); other keys are ignored.
     #[arg(
         long,
         value_name = "FILE",

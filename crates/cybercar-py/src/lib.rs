@@ -1,7 +1,7 @@
 //! `cybercar._cybercar`: the Python extension module over the cybercar core and simulator.
 //!
 //! The Python package `cybercar` (python/cybercar) re-exports it; users import `cybercar`.
-//! Every call into Rust runs through [`errors::detached`] or [`errors::guarded`], so a Rust error
+//! Every call into Rust runs through `errors::detached` or `errors::guarded`, so a Rust error
 //! is a `cybercar.CybercarError` subclass and a panic never reaches Python as `PanicException`.
 
 use pyo3::prelude::*;
