@@ -66,7 +66,7 @@ impl From<ObjectiveArg> for Objective {
 #[derive(clap::Args, Debug)]
 pub struct PlanArgs {
     /// Waypoint file: JSON (or TOML if it ends in .toml) with a top-level `waypoints` array of
-    /// objects with x [m], y [m], theta [rad]; other keys are ignored.
+    /// objects with x (m), y (m), theta (rad); other keys are ignored.
     #[arg(
         long,
         value_name = "FILE",
@@ -162,6 +162,8 @@ impl PlanArgs {
     /// input becomes an [`InputError`] naming its source.
     pub fn waypoints_and_trajectory(&self) -> anyhow::Result<(Vec<Pose<f64>>, Trajectory<f64>)> {
         let (source, points) = self.load_waypoints()?;
+        crate::waypoints::check_ranges(&points, self.wheelbase)
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         let traj = plan(&points, &self.config()).map_err(|e| match e {
             PlanError::InvalidConfig { field } => InputError::from_display(format!(
                 "{}: out of range for the {} objective ({e})",
@@ -170,6 +172,8 @@ impl PlanArgs {
             )),
             e => InputError::from_display(format!("{source}: {e}")),
         })?;
+        cybercar_sim::ranges::check_plan(traj.length(), traj.duration())
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         Ok((points, traj))
     }
 

@@ -28,6 +28,7 @@
 //! path's own turn rate (`solea-d`..`f`), the polar baseline's pole (`solea-g`).
 pub mod actuators;
 pub mod error;
+pub mod finite;
 pub mod integrate;
 pub mod iso2631;
 pub mod laws;
@@ -36,6 +37,7 @@ pub mod metrics;
 pub mod noise;
 pub mod plan;
 pub mod plants;
+pub mod ranges;
 pub mod runner;
 pub mod scenario;
 pub mod table4;

@@ -40,6 +40,7 @@ impl Plan {
             ..PlannerConfig::default()
         })?;
         let trajectory = plan(&poses, &cfg)?;
+        crate::ranges::check_plan(trajectory.length(), trajectory.duration())?;
         let polyline = trajectory
             .path()
             .points(POLYLINE_STEP_M)
