@@ -13,13 +13,16 @@ use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use cybercar::sim::runner;
+use cybercar::sim::scenario::ControllerSpec;
 use cybercar::sim::Scenario;
 
 type Metrics = BTreeMap<String, Option<f64>>;
 
 fn printed(case: &str) -> Metrics {
     let mut sc = Scenario::builtin(&format!("solea-{case}")).expect("built-in");
-    sc.controller.path_rotation = false;
+    if let ControllerSpec::PathFollowingSmc(cfg) = &mut sc.controller {
+        cfg.path_rotation = false;
+    }
     sc.log_decimation = 1000;
     runner::run(&sc).expect("runs").metrics
 }
