@@ -6,13 +6,17 @@ For each of the 12 A-F error cells (max lateral, max angular error) it computes 
 value to the paper's and counts the cells within a factor 2, for every combination of the swept
 choices, and checks the comfort claim (whole-trip overall r.m.s. aw < 0.315 m/s^2 in A-F).
 
-Every run is a `cybercar sweep` with `--set` overrides; D-F always run the printed laws
-(`controller.path_rotation=false`, Eq. 34 / 35 without the curvature feed-forward) unless a stage
-says otherwise. Noise cases (C, E) use seeds 1..SEEDS (mean over seeds of the per-run max).
+Every run is a `cybercar sweep` with `--set` overrides; D-F run the built-ins, which are the printed
+laws (Eq. 34 / 35 without the curvature feed-forward) since issue 12; the `ff` stage runs the
+feed-forward built-ins solea-d-ff, -e-ff, -f-ff. The switching function is set on both the
+reaching and the surface term (`controller.reaching_switch`, `controller.surface_switch`). Noise
+cases (C, E) use seeds 1..SEEDS (mean over seeds of the per-run max). The r.m.s. values cover the
+trajectory's own duration (the built-ins' default); the `tail` stage adds the 5 s rest back
+(`metrics.include_rest_tail=true`).
 
 Usage: scripts/table4_study.py [--bin PATH] [--out DIR] [--seeds N] [--stage NAME ...]
 Stages: period (period x switching, all cases), noise (entry x hold x period, C and E),
-fcar, fcar_ff (F's angle at the car: needs a binary with max_angular_error_at_car_rad),
+fcar (F's angle at the car over switching x period),
 wheelbase (wheelbase x period, all cases), substeps (integration at coarse periods),
 tail (duration without the 5 s rest), ff (path_rotation=true reference), findings.
 Results: DIR/<stage>.json (raw sweep JSON per case) and a table on stdout.
@@ -30,13 +34,13 @@ CASES = ["A", "B", "C", "D", "E", "F"]
 NOISY = {"C", "E"}
 CELLS = ["max_lateral_error_m", "max_angular_error_rad"]
 PERIODS = ["0.001", "0.005", "0.01", "0.02", "0.05", "0.1"]
-SWITCHING = ["sign", "saturation", "boundary-layer"]
-# Trajectory duration of the Solea plan (duration_s of a run minus the 5 s rest tail), s.
-TRAJ_S = "138.209"
+# The three readings of "saturation with +-0.5 thresholds", as the scenario TOML writes them.
+SWITCHING = ["sign", "{saturation={threshold=0.5}}", "{boundary-layer={width=0.5}}"]
+SWITCH_KEYS = ("controller.reaching_switch", "controller.surface_switch")
 
 STAGES = {
     # stage: (cases, {key: values})
-    "period": (CASES, {"period_s": PERIODS, "controller.switching": SWITCHING}),
+    "period": (CASES, {"period_s": PERIODS, "switching": SWITCHING}),
     "noise": (
         ["C", "E"],
         {
@@ -50,32 +54,40 @@ STAGES = {
         {"car.wheelbase_m": ["1.0", "2.0", "3.0"], "period_s": ["0.001", "0.01", "0.05"]},
     ),
     "substeps": (CASES, {"substeps": ["1", "10"], "period_s": ["0.05", "0.1"]}),
-    "tail": (CASES, {"duration_s": [TRAJ_S]}),
-    "ff": (["D", "E", "F"], {"controller.path_rotation": ["true"], "period_s": PERIODS}),
-    # Needs a binary with `max_angular_error_at_car_rad` (issue 12): F's angle at the rear axle.
-    "fcar": (["F"], {"controller.switching": SWITCHING, "period_s": ["0.001", "0.01", "0.05"]}),
-    "fcar_ff": (["F"], {"controller.path_rotation": ["true", "false"]}),
+    "tail": (CASES, {"metrics.include_rest_tail": ["true", "false"]}),
+    "ff": (["D-ff", "E-ff", "F-ff"], {"period_s": PERIODS}),
+    "fcar": (["F"], {"switching": SWITCHING, "period_s": ["0.001", "0.01", "0.05"]}),
 }
 # F's angle at the car (the rear axle against the tangent at its own closest point), when the
 # binary reports it: the column "Fc" and the second count use it instead of the control point's.
 AT_CAR = "max_angular_error_at_car_rad"
 
 
-def sweep(binary, case, sets, seeds, printed=True):
+def sweep(binary, case, sets, seeds):
     args = [binary, "sweep", f"solea-{case.lower()}", "--json", "--first-seed", "1"]
-    args += ["--seeds", str(seeds if case in NOISY else 1)]
-    if printed and case in "DEF" and "controller.path_rotation" not in sets:
-        args += ["--set", "controller.path_rotation=false"]
-    for k, vs in sets.items():
-        args += ["--set", f"{k}={','.join(vs)}"]
-    out = subprocess.run(args, check=True, capture_output=True, text=True).stdout
-    return json.loads(out)
+    args += ["--seeds", str(seeds if case[0] in NOISY else 1)]
+    results = {"combinations": []}
+    # `switching` sets both switch keys to the same value: one sweep per value (the sweep's
+    # product would pair every reaching with every surface reading).
+    switchings = sets.get("switching", [None])
+    rest = {k: vs for k, vs in sets.items() if k != "switching"}
+    for sw in switchings:
+        a = list(args)
+        if sw is not None:
+            a += [x for k in SWITCH_KEYS for x in ("--set", f"{k}={sw}")]
+        for k, vs in rest.items():
+            a += ["--set", f"{k}={','.join(vs)}"]
+        out = json.loads(subprocess.run(a, check=True, capture_output=True, text=True).stdout)
+        for c in out["combinations"]:
+            c["set"] = {k: v for k, v in c["set"].items() if k not in SWITCH_KEYS}
+            if sw is not None:
+                c["set"]["switching"] = sw.strip("{}").split("=")[0]
+            results["combinations"].append(c)
+    return results
 
 
 def key_of(s):
-    # The printed law (path_rotation=false, added for D-F) is every stage's default: not a key.
-    return tuple(sorted((k, v) for k, v in s.items()
-                        if not (k == "controller.path_rotation" and v == "false")))
+    return tuple(sorted(s.items()))
 
 
 def table(stage_results, paper):
@@ -95,21 +107,22 @@ def table(stage_results, paper):
     for key, row in sorted(combos.items()):
         ratios, within, within_car = [], 0, 0
         for case in CASES:
+            col = case if case in row else f"{case}-ff"
             for cell in CELLS:
-                v = row.get(case, {}).get(cell)
+                v = row.get(col, {}).get(cell)
                 if v is None:
                     ratios.append("  -  ")
                     continue
                 r = v / paper[cell][case]
                 within += 0.5 <= r <= 2.0
-                car = row[case].get(AT_CAR) if cell == "max_angular_error_rad" else None
+                car = row[col].get(AT_CAR) if cell == "max_angular_error_rad" else None
                 rc = car / paper[cell][case] if car is not None else r
                 within_car += 0.5 <= rc <= 2.0
                 ratios.append(f"{r:5.2f}")
-        fc = row.get("F", {}).get(AT_CAR)
+        fc = row.get("F", row.get("F-ff", {})).get(AT_CAR)
         ratios.append(f"{fc / paper['max_angular_error_rad']['F']:5.2f}" if fc else "  -  ")
-        aws = [row[c]["overall_rms_accel_m_s2"] for c in CASES if c in row
-               and row[c]["overall_rms_accel_m_s2"] is not None]
+        aws = [r["overall_rms_accel_m_s2"] for r in row.values()
+               if r.get("overall_rms_accel_m_s2") is not None]
         label = " ".join(f"{k.split('.')[-1]}={v}" for k, v in key)
         lines.append((f"{within}/{within_car}", label, ratios, max(aws) if aws else float("nan")))
     return combos, lines
@@ -136,7 +149,7 @@ def main():
         _, lines = table(results, paper)
         print(f"\n## stage {stage}: ratio ours/paper (y: max lateral, t: max angular; Fc: F's angle"
               " at the car); within2: cells within a factor 2 (F's angle at the control point /"
-              " at the car); max aw: largest whole-run overall r.m.s. of the cases run")
+              " at the car); max aw: largest overall r.m.s. (trajectory window) of the cases run")
         hs = "  ".join(f"{h:>3}" for h in hdr.split() + ["Fc"])
         print(f"{'within2':>7} | {'config':<44} | {hs} | max aw")
         for within, label, ratios, aw in sorted(lines, key=lambda x: -sum(map(int, x[0].split("/")))):

@@ -3,13 +3,14 @@ use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use cybercar::sim::runner;
-use cybercar::sim::table4::{run_cases, Metrics};
+use cybercar::sim::table4::{run_table, Metrics, TableOptions, ALL_CASES};
 use cybercar::sim::Scenario;
 
-/// Cases A-G, run once (in parallel threads) for every test of this file.
+/// Cases A-G and the feed-forward variants D-ff, E-ff, F-ff, run once (in parallel threads) for
+/// every test of this file.
 fn cases() -> &'static BTreeMap<String, Metrics> {
     static CASES: OnceLock<BTreeMap<String, Metrics>> = OnceLock::new();
-    CASES.get_or_init(|| run_cases(None).expect("every case runs"))
+    CASES.get_or_init(|| run_table(&ALL_CASES, &TableOptions::default()).expect("every case runs"))
 }
 
 fn metric(case: &str, key: &str) -> f64 {
@@ -54,14 +55,63 @@ fn b_recovers_the_initial_pose_error_within_25_s() {
 
 #[test]
 fn path_following_lateral_errors() {
-    // Issue 4 acceptance bounds (measured D 0.0042, F 0.011, C 0.018, E 0.018 m).
-    for (c, bound) in [("D", 0.1), ("F", 0.1), ("C", 0.15), ("E", 0.15)] {
+    // Issue 4 acceptance bounds, met by the feed-forward variants (measured D-ff 0.0042, F-ff
+    // 0.011, E-ff 0.018 m; tracking C 0.018 m).
+    for (c, bound) in [("D-ff", 0.1), ("F-ff", 0.1), ("C", 0.15), ("E-ff", 0.15)] {
         let e = metric(c, "max_lateral_error_m");
         assert!(e <= bound, "{c}: max lateral error {e} > {bound}");
     }
-    // Path following has no longitudinal error (Table 4's dashes): null.
+    // The printed laws (issue 12: solea-d/e/f run Eq. 34 / 35 without the feed-forward) miss
+    // those bounds: on the 2 m turns y_e reaches 0.159 (D), 0.172 (E), 0.295 m (F, at the look-
+    // ahead point), 4.7x, 2.2x and 6.8x the paper's. Recorded: a change of law or of the turns
+    // that brings them in is noticed. (0.15 m lies 6-49 % below the measured values.)
     for c in ["D", "E", "F"] {
+        let e = metric(c, "max_lateral_error_m");
+        assert!(e > 0.15, "{c}: max lateral error {e}");
+    }
+    // Path following has no longitudinal error (Table 4's dashes): null.
+    for c in ["D", "E", "F", "D-ff", "E-ff", "F-ff"] {
         assert_eq!(cases()[c]["max_longitudinal_error_m"], None);
+    }
+}
+
+#[test]
+fn rms_values_cover_the_trajectory_not_the_rest_tail() {
+    // Every car run's r.m.s. window is the trajectory's own duration: the run is 5 s longer (the
+    // rest tail, default duration), to one 1 ms step.
+    for c in ALL_CASES {
+        let (w, d) = (metric(c, "rms_window_s"), metric(c, "duration_s"));
+        assert!(
+            (d - w - 5.0).abs() <= 1e-3 + 1e-9,
+            "{c}: window {w}, duration {d}"
+        );
+    }
+    // With the tail the r.m.s. values drop (standstill samples dilute them) and the maxima stay.
+    let mut sc = Scenario::builtin("solea-a").unwrap();
+    sc.log_decimation = 1000;
+    sc.metrics.include_rest_tail = true;
+    let tail = runner::run(&sc).unwrap().metrics;
+    let get = |k: &str| tail[k].unwrap();
+    assert_eq!(get("rms_window_s").to_bits(), get("duration_s").to_bits());
+    for k in [
+        "rms_lateral_error_m",
+        "rms_lateral_accel_m_s2",
+        "overall_rms_accel_m_s2",
+    ] {
+        // Measured: 1.76 % lower with the tail, the pure dilution sqrt(138.21 / 143.21) (at rest
+        // the errors and accelerations are 0 to the printed digits); 4 % bounds it with margin.
+        let (with, without) = (get(k), metric("A", k));
+        assert!(
+            with < without && with > 0.96 * without,
+            "{k}: {with} vs {without}"
+        );
+    }
+    for k in [
+        "max_lateral_error_m",
+        "max_angular_error_rad",
+        "time_to_converge_s",
+    ] {
+        assert_eq!(get(k).to_bits(), metric("A", k).to_bits(), "{k}");
     }
 }
 

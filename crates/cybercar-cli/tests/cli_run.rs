@@ -143,4 +143,46 @@ fn table4_json_has_every_case_and_the_paper() {
     assert!(v["paper"]["max_longitudinal_error_m"]["D"].is_null());
     // Path following has no longitudinal error: null in ours too.
     assert!(v["cases"]["D"]["max_longitudinal_error_m"].is_null());
+    // Issue 12's additions: the feed-forward columns, each cell's ratio to the paper (F's angle
+    // from the car's heading error), the r.m.s. window and the configuration.
+    for case in ["D-ff", "E-ff", "F-ff"] {
+        assert!(v["cases"][case].is_object(), "case {case}");
+    }
+    assert_eq!(v["rms_window"], "trajectory");
+    assert_eq!(v["configuration"], "built-in");
+    let f_car = v["cases"]["F"]["max_angular_error_at_car_rad"]
+        .as_f64()
+        .unwrap();
+    let r = v["ratios"]["max_angular_error_rad"]["F"].as_f64().unwrap();
+    // The ratio is ours / the paper's 0.1378, computed from the same f64: equal to rounding.
+    assert!((r - f_car / 0.1378).abs() < 1e-12, "{r} vs {f_car}");
+    let within = v["verdict"]["within"].as_array().unwrap().len();
+    let outside = v["verdict"]["outside"].as_array().unwrap().len();
+    assert_eq!(within + outside, 12);
+}
+
+#[test]
+fn table4_replica_has_the_same_json_shape() {
+    let (code, out, err) = cybercar(&["table4", "--json", "--replica"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON object");
+    assert_eq!(v["configuration"], "replica");
+    for key in [
+        "cases",
+        "paper",
+        "ratios",
+        "verdict",
+        "rms_window",
+        "cell_sources",
+    ] {
+        assert!(!v[key].is_null(), "{key}");
+    }
+    // The replica runs at 10 ms; the r.m.s. window is the trajectory's 138.2 s.
+    let w = v["cases"]["A"]["rms_window_s"].as_f64().unwrap();
+    let d = v["cases"]["A"]["duration_s"].as_f64().unwrap();
+    // The 5 s rest tail is outside the window (to one 10 ms step).
+    assert!(
+        (d - w - 5.0).abs() <= 0.01 + 1e-9,
+        "window {w}, duration {d}"
+    );
 }

@@ -53,7 +53,7 @@ pub const TABLE4_KEYS: [&str; 11] = [
 ];
 
 /// The further keys every run reports (null where they do not apply).
-pub const EXTRA_KEYS: [&str; 13] = [
+pub const EXTRA_KEYS: [&str; 14] = [
     "time_to_converge_s",
     "max_rear_axle_lateral_error_m",
     "peak_steering_command_rad",
@@ -67,6 +67,7 @@ pub const EXTRA_KEYS: [&str; 13] = [
     "rms_direction_error_rad",
     "disturbance_recovery_s",
     "duration_s",
+    "rms_window_s",
 ];
 
 /// The comfort keys of issue 12 (ISO 2631-1 Wd weighting, Annex C class, jerk; null where the run
@@ -88,22 +89,27 @@ pub const COMFORT_KEYS: [&str; 10] = [
 #[derive(Clone, Copy, Debug, Default)]
 struct Stat {
     max_abs: f64,
+    seen: bool,
     sum_sq: f64,
     n: u64,
 }
 
 impl Stat {
+    /// Adds `x` to the maximum, and to the r.m.s. if `in_window`.
     #[inline]
-    fn add(&mut self, x: f64) {
+    fn add(&mut self, x: f64, in_window: bool) {
         let a = x.abs();
         if a > self.max_abs {
             self.max_abs = a;
         }
-        self.sum_sq += x * x;
-        self.n += 1;
+        self.seen = true;
+        if in_window {
+            self.sum_sq += x * x;
+            self.n += 1;
+        }
     }
     fn max(&self) -> Option<f64> {
-        (self.n > 0).then_some(self.max_abs)
+        self.seen.then_some(self.max_abs)
     }
     fn rms(&self) -> Option<f64> {
         (self.n > 0).then(|| (self.sum_sq / self.n as f64).sqrt())
@@ -183,12 +189,12 @@ impl Axis {
         }
     }
     #[inline]
-    fn add(&mut self, a: f64) {
+    fn add(&mut self, a: f64, in_window: bool) {
         if let Some(w) = &mut self.wd {
-            self.weighted.add(w.step(a));
+            self.weighted.add(w.step(a), in_window);
         }
         if let Some(p) = self.prev {
-            self.jerk.add((a - p) * self.inv_dt);
+            self.jerk.add((a - p) * self.inv_dt, in_window);
         }
         self.prev = Some(a);
     }
@@ -219,6 +225,8 @@ pub struct MetricsAccumulator {
     history: Vec<(f64, f64)>,
     t0: Option<f64>,
     t_end: f64,
+    window_end: f64,
+    t_window_end: f64,
     dt: f64,
 }
 
@@ -259,8 +267,17 @@ impl MetricsAccumulator {
             },
             t0: None,
             t_end: 0.0,
+            window_end: f64::INFINITY,
+            t_window_end: 0.0,
             dt,
         }
+    }
+
+    /// Ends the r.m.s. window at `t_end_s` (the samples at t <= t_end_s count in every r.m.s.
+    /// row); `None` (the default) or a non-finite time: the whole run.
+    pub fn with_rms_window_end(mut self, t_end_s: Option<f64>) -> Self {
+        self.window_end = t_end_s.filter(|t| t.is_finite()).unwrap_or(f64::INFINITY);
+        self
     }
 
     /// Adds one control step. Allocation-free (the history is preallocated).
@@ -270,32 +287,36 @@ impl MetricsAccumulator {
             self.t0 = Some(s.t);
         }
         self.t_end = s.t;
+        let w = s.t <= self.window_end;
+        if w {
+            self.t_window_end = s.t;
+        }
         let mut outside = false;
         let band = self.bands.converge_position_m;
         if let Some(x) = s.xe {
-            self.lon.add(x);
+            self.lon.add(x, w);
             outside |= x.abs() > band;
         }
         if let Some(y) = s.ye {
-            self.lat.add(y);
+            self.lat.add(y, w);
             outside |= y.abs() > band;
         }
         if let Some(a) = s.theta_e {
-            self.ang.add(a);
+            self.ang.add(a, w);
         }
         if let Some(y) = s.ye_rear_axle {
-            self.rear.add(y);
+            self.rear.add(y, w);
         }
         if let Some(a) = s.theta_e_rear_axle {
-            self.ang_car.add(a);
+            self.ang_car.add(a, w);
         }
         if let Some(a) = s.accel_lat {
-            self.a_lat.add(a);
-            self.w_lat.add(a);
+            self.a_lat.add(a, w);
+            self.w_lat.add(a, w);
         }
         if let Some(a) = s.accel_long {
-            self.a_long.add(a);
-            self.w_long.add(a);
+            self.a_long.add(a, w);
+            self.w_long.add(a, w);
         }
         if let Some(u) = s.steering_cmd {
             self.steer.add(u);
@@ -309,12 +330,12 @@ impl MetricsAccumulator {
         }
         let mut norm = 0.0f64;
         if let Some(e) = s.velocity_error {
-            self.vel.add(e);
+            self.vel.add(e, w);
             outside |= e.abs() > self.bands.converge_velocity_m_s;
             norm = norm.max(e.abs() / self.bands.converge_velocity_m_s);
         }
         if let Some(e) = s.direction_error {
-            self.dir.add(e);
+            self.dir.add(e, w);
             outside |= e.abs() > self.bands.converge_direction_rad;
             norm = norm.max(e.abs() / self.bands.converge_direction_rad);
         }
@@ -339,7 +360,8 @@ impl MetricsAccumulator {
             v.used
                 .then(|| v.total / duration.unwrap_or(1.0).max(self.dt))
         };
-        let values: [(&str, Option<f64>); 24] = [
+        let window = self.t0.map(|t0| self.t_window_end - t0 + self.dt);
+        let values: [(&str, Option<f64>); 25] = [
             ("max_rear_axle_lateral_error_m", self.rear.max()),
             ("max_longitudinal_error_m", self.lon.max()),
             ("rms_longitudinal_error_m", self.lon.rms()),
@@ -384,6 +406,7 @@ impl MetricsAccumulator {
             ("rms_direction_error_rad", self.dir.rms()),
             ("disturbance_recovery_s", self.recovery()),
             ("duration_s", duration),
+            ("rms_window_s", window),
         ];
         for (k, v) in values {
             m.insert(k.to_string(), v.filter(|x| x.is_finite()));
@@ -542,6 +565,53 @@ mod tests {
         for k in COMFORT_KEYS {
             assert!(m.contains_key(k), "{k}");
         }
+    }
+
+    #[test]
+    fn rms_window_drops_the_rest_tail_but_not_the_maxima() {
+        // y_e = 0.1 for t <= 10 s (10 001 samples at 1 ms), then 0.5 once at 12 s and 0 until 15 s.
+        let dt = 1e-3;
+        let n = 15_000;
+        let run = |end: Option<f64>| {
+            let mut acc = MetricsAccumulator::new(MetricsSpec::default(), n, dt, None, false)
+                .with_rms_window_end(end);
+            for k in 0..n {
+                let t = k as f64 * dt;
+                let y = if k <= 10_000 {
+                    0.1
+                } else if k == 12_000 {
+                    0.5
+                } else {
+                    0.0
+                };
+                acc.add(&StepSample {
+                    t,
+                    ye: Some(y),
+                    accel_lat: Some(y),
+                    accel_long: Some(0.0),
+                    ..Default::default()
+                });
+            }
+            acc.finish()
+        };
+        let windowed = run(Some(10.0));
+        let whole = run(None);
+        let get = |m: &BTreeMap<String, Option<f64>>, k: &str| m[k].unwrap();
+        // Inside the window every sample is 0.1: the r.m.s. is 0.1 up to rounding.
+        assert!((get(&windowed, "rms_lateral_error_m") - 0.1).abs() < 1e-12);
+        assert!((get(&windowed, "overall_rms_accel_m_s2") - 0.14).abs() < 1e-12);
+        // Whole run: sqrt((10 001 * 0.01 + 0.25) / 15 000).
+        let want = ((10_001.0 * 0.01 + 0.25) / 15_000.0f64).sqrt();
+        assert!((get(&whole, "rms_lateral_error_m") - want).abs() < 1e-12);
+        // The maximum (the 0.5 at 12 s, in the tail) and the convergence time cover the whole run.
+        assert_eq!(windowed["max_lateral_error_m"], Some(0.5));
+        assert_eq!(
+            windowed["time_to_converge_s"].map(f64::to_bits),
+            whole["time_to_converge_s"].map(f64::to_bits)
+        );
+        // The window's length: samples 0 ..= 10 000 at 1 ms; the whole run's is its duration.
+        assert!((get(&windowed, "rms_window_s") - 10.001).abs() < 1e-9);
+        assert_eq!(whole["rms_window_s"], whole["duration_s"]);
     }
 
     #[test]

@@ -240,8 +240,14 @@ impl<'p> Simulation<'p> {
             .iter()
             .min_by(|a, b| a.start_s.total_cmp(&b.start_s))
             .map(|d| (d.start_s, d.end_s()));
+        // Car runs: the r.m.s. rows cover the trajectory's own duration unless the scenario asks
+        // for the rest tail too (see the metrics module); AGV runs have no rest tail.
+        let rms_window_end = plan
+            .filter(|_| sc.car.is_some() && !sc.metrics.include_rest_tail)
+            .map(Plan::duration);
         let metrics =
-            MetricsAccumulator::new(sc.metrics, steps as usize, dt, first_dist, sc.is_agv());
+            MetricsAccumulator::new(sc.metrics, steps as usize, dt, first_dist, sc.is_agv())
+                .with_rms_window_end(rms_window_end);
         let start_pose = sc
             .initial_pose
             .map(|p| Pose::new(p.x, p.y, p.theta))

@@ -468,6 +468,12 @@ pub struct MetricsSpec {
     pub converge_velocity_m_s: f64,
     /// Direction band for "converged" (AGV), rad.
     pub converge_direction_rad: f64,
+    /// Car runs: let the r.m.s. rows also cover the rest appended after the trajectory's end (the
+    /// default duration adds 5 s at standstill, which lowers every r.m.s. by about 2 %). Default
+    /// false: the r.m.s. values cover the trajectory's own duration, as the paper's Table 4 is
+    /// read here; the metric `rms_window_s` says how long the window was. Maxima, time to
+    /// converge, chattering and the AGV runs (no rest tail) always cover the whole run.
+    pub include_rest_tail: bool,
 }
 
 impl Default for MetricsSpec {
@@ -476,6 +482,7 @@ impl Default for MetricsSpec {
             converge_position_m: 0.05,
             converge_velocity_m_s: 0.02,
             converge_direction_rad: 0.02,
+            include_rest_tail: false,
         }
     }
 }
@@ -488,6 +495,9 @@ const BUILTINS: &[(&str, &str)] = &[
     ("solea-d", include_str!("../scenarios/solea-d.toml")),
     ("solea-e", include_str!("../scenarios/solea-e.toml")),
     ("solea-f", include_str!("../scenarios/solea-f.toml")),
+    ("solea-d-ff", include_str!("../scenarios/solea-d-ff.toml")),
+    ("solea-e-ff", include_str!("../scenarios/solea-e-ff.toml")),
+    ("solea-f-ff", include_str!("../scenarios/solea-f-ff.toml")),
     ("solea-g", include_str!("../scenarios/solea-g.toml")),
     ("soysal-fig5", include_str!("../scenarios/soysal-fig5.toml")),
     ("soysal-fig6", include_str!("../scenarios/soysal-fig6.toml")),
@@ -865,7 +875,7 @@ mod tests {
             let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(s.name, name);
         }
-        assert_eq!(builtin_names().count(), 12);
+        assert_eq!(builtin_names().count(), 15);
     }
 
     #[test]
