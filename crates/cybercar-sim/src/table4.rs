@@ -1,4 +1,6 @@
-//! Table 4 of Solea & Nunes: the paper's printed values and a parallel run of cases A-G.
+//! Table 4 of Solea & Nunes: the paper's printed values, a parallel run of cases A-G and of the
+//! feed-forward variants D-ff, E-ff, F-ff, each cell's ratio to the paper (F's angle at the car),
+//! the verdict on the 12 A-F error cells, and the `--replica` configuration of issue 12.
 
 use std::collections::BTreeMap;
 
@@ -392,4 +394,84 @@ pub fn run_table(
             .collect()
     });
     results.into_iter().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A table whose every A-F error cell is `factor` x the paper's (F's angle at the car), with
+    /// the control point's angle 10x and aw 0.3.
+    fn synthetic(factor: f64) -> BTreeMap<String, Metrics> {
+        let p = paper();
+        CASES[..6]
+            .iter()
+            .map(|c| {
+                let mut m = Metrics::new();
+                for k in ERROR_CELLS {
+                    let v = p[k][*c].map(|x| x * factor);
+                    m.insert(cell_source(c, k).to_string(), v);
+                }
+                if *c == "F" {
+                    m.insert("max_angular_error_rad".into(), Some(10.0 * 0.1378));
+                }
+                m.insert("overall_rms_accel_m_s2".into(), Some(0.3));
+                (c.to_string(), m)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn columns_map_to_scenarios_and_paper_columns() {
+        assert_eq!(scenario_name("D-ff"), "solea-d-ff");
+        assert_eq!(paper_case("F-ff"), "F");
+        assert_eq!(paper_case("G"), "G");
+        assert_eq!(cell_source("F-ff", "max_angular_error_rad"), F_ANGLE_AT_CAR);
+        assert_eq!(
+            cell_source("D", "max_angular_error_rad"),
+            "max_angular_error_rad"
+        );
+        assert_eq!(
+            cell_source("F", "max_lateral_error_m"),
+            "max_lateral_error_m"
+        );
+    }
+
+    #[test]
+    fn ratios_and_verdict_of_a_synthetic_table() {
+        // Every cell 1.5x the paper: all 12 within, F's angle read at the car (the control
+        // point's 10x is ignored); ratios equal to 1.5 up to one rounding of x * 1.5 / x.
+        let t = synthetic(1.5);
+        let r = ratios(&t);
+        assert!((r["max_angular_error_rad"]["F"].unwrap() - 1.5).abs() < 1e-12);
+        // The paper's dashes stay null (no longitudinal error in D).
+        assert_eq!(r["max_longitudinal_error_m"]["D"], None);
+        let v = verdict(&t);
+        assert_eq!((v.within.len(), v.outside.len()), (12, 0));
+        assert!(v.comfort_holds);
+        // 2.5x: none within; aw at the limit is not below it.
+        let mut t = synthetic(2.5);
+        t.get_mut("C")
+            .unwrap()
+            .insert("overall_rms_accel_m_s2".into(), Some(COMFORT_LIMIT_M_S2));
+        let v = verdict(&t);
+        assert_eq!((v.within.len(), v.outside.len()), (0, 12));
+        assert_eq!(v.uncomfortable, ["C"]);
+    }
+
+    #[test]
+    fn replica_sets_period_and_switching_of_every_car_law() {
+        for name in ["solea-a", "solea-d", "solea-g"] {
+            let mut sc = Scenario::builtin(name).unwrap();
+            Configuration::Replica.apply(&mut sc);
+            assert_eq!(sc.period_s, REPLICA_PERIOD_S);
+            let (r, s) = match &sc.controller {
+                ControllerSpec::TrackingSmc(c) => (c.reaching_switch, c.surface_switch),
+                ControllerSpec::PathFollowingSmc(c) => (c.reaching_switch, c.surface_switch),
+                ControllerSpec::PolarSmc(c) => (c.reaching_switch, c.surface_switch),
+                other => panic!("{name}: {}", other.kind()),
+            };
+            assert_eq!((r, s), (REPLICA_SWITCHING, REPLICA_SWITCHING), "{name}");
+        }
+    }
 }
