@@ -27,13 +27,16 @@
 //! period and 5 N m disturbance pulse (the `soysal-*` scenario files), path following with the
 //! path's own turn rate (`solea-d`..`f`), the polar baseline's pole (`solea-g`).
 pub mod actuators;
+pub mod compare;
 pub mod error;
 pub mod integrate;
 pub mod iso2631;
 pub mod laws;
+pub mod laws_baselines;
 pub mod log;
 pub mod metrics;
 pub mod noise;
+pub mod paths;
 pub mod plan;
 pub mod plants;
 pub mod runner;

@@ -1,6 +1,5 @@
 //! The planned trajectory of a scenario (car and cascade): the adapter to the core planner.
 
-use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::planner::{plan, PlannerConfig};
 use cybercar_core::trajectory::Trajectory;
@@ -31,7 +30,7 @@ impl Plan {
         };
         let poses: Vec<Pose<f64>> = match &spec.waypoints {
             Some(w) => w.iter().map(|p| Pose::new(p[0], p[1], p[2])).collect(),
-            None => SOLEA_NUNES_2006.to_vec(),
+            None => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?,
         };
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
         let cfg = PlannerConfig {

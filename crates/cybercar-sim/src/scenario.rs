@@ -25,7 +25,8 @@
 use serde::{Deserialize, Serialize};
 
 use cybercar_core::control::{
-    CascadeOuterConfig, ConfigError, PathFollowingConfig, PolarConfig, TrackingConfig,
+    CascadeOuterConfig, ConfigError, KanayamaConfig, LqrConfig, PathFollowingConfig, PolarConfig,
+    PurePursuitConfig, StanleyConfig, TrackingConfig,
 };
 
 use crate::actuators::ActuatorConfig;
@@ -120,7 +121,8 @@ pub struct PoseSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathSpec {
-    /// A built-in waypoint set: `"solea"` (Fig. 2 with the reference file's corrections).
+    /// A built-in waypoint set: `"solea"` (Fig. 2 with the reference file's corrections), or
+    /// one of [`crate::paths`] (`rounded-rectangle`, `chicane`, `campus-loop`).
     #[serde(default)]
     pub builtin: Option<String>,
     /// Own waypoints `[x m, y m, theta rad]`.
@@ -183,6 +185,10 @@ impl CarSpec {
 /// | `tracking-smc` | car | [`TrackingConfig`] |
 /// | `path-following-smc` | car | [`PathFollowingConfig`] |
 /// | `polar-smc` | car | [`PolarConfig`] |
+/// | `pure-pursuit` | car | [`PurePursuitConfig`] |
+/// | `stanley` | car | [`StanleyConfig`] |
+/// | `kanayama` | car | [`KanayamaConfig`] |
+/// | `lqr` | car | [`LqrConfig`] (its `period` must equal `period_s`) |
 /// | `cmsmc` | AGV | [`AgvSmcConfig`] |
 /// | `switching-smc` | AGV | [`AgvSmcConfig`] |
 /// | `cascade` | AGV with a path | [`CascadeConfig`] |
@@ -203,6 +209,14 @@ pub enum ControllerSpec {
     PathFollowingSmc(PathFollowingConfig),
     /// Polar-coordinate SMC baseline (Table 4 column G), car.
     PolarSmc(PolarConfig),
+    /// Pure pursuit with a speed-scheduled look-ahead and the longitudinal law, car.
+    PurePursuit(PurePursuitConfig),
+    /// Stanley (front-axle cross-track error) with the longitudinal law, car.
+    Stanley(StanleyConfig),
+    /// Kanayama et al. 1990's stable tracking law, car.
+    Kanayama(KanayamaConfig),
+    /// Speed-scheduled discrete LQR on the lateral error model, with the longitudinal law, car.
+    Lqr(LqrConfig),
     /// Soysal's continuous-mode SMC (Eq. 29), AGV.
     Cmsmc(AgvSmcConfig),
     /// The discontinuous law of Soysal Eqs. 21-22 (for the chattering comparison), AGV.
@@ -216,6 +230,10 @@ pub const CONTROLLER_KINDS: &[&str] = &[
     "tracking-smc",
     "path-following-smc",
     "polar-smc",
+    "pure-pursuit",
+    "stanley",
+    "kanayama",
+    "lqr",
     "cmsmc",
     "switching-smc",
     "cascade",
@@ -228,6 +246,10 @@ impl ControllerSpec {
             ControllerSpec::TrackingSmc(_) => "tracking-smc",
             ControllerSpec::PathFollowingSmc(_) => "path-following-smc",
             ControllerSpec::PolarSmc(_) => "polar-smc",
+            ControllerSpec::PurePursuit(_) => "pure-pursuit",
+            ControllerSpec::Stanley(_) => "stanley",
+            ControllerSpec::Kanayama(_) => "kanayama",
+            ControllerSpec::Lqr(_) => "lqr",
             ControllerSpec::Cmsmc(_) => "cmsmc",
             ControllerSpec::SwitchingSmc(_) => "switching-smc",
             ControllerSpec::Cascade(_) => "cascade",
@@ -247,6 +269,10 @@ impl ControllerSpec {
             ControllerSpec::TrackingSmc(c) => Some(c),
             ControllerSpec::PathFollowingSmc(c) => Some(c),
             ControllerSpec::PolarSmc(c) => Some(c),
+            ControllerSpec::PurePursuit(c) => Some(c),
+            ControllerSpec::Stanley(c) => Some(c),
+            ControllerSpec::Kanayama(c) => Some(c),
+            ControllerSpec::Lqr(c) => Some(c),
             ControllerSpec::Cmsmc(_)
             | ControllerSpec::SwitchingSmc(_)
             | ControllerSpec::Cascade(_) => None,
@@ -722,7 +748,7 @@ impl Scenario {
         if self.car.is_some() && self.controller.car_law().is_none() {
             return Err(SimError::invalid(
                 "controller.kind",
-                format!("{kind} drives the AGV; a [car] scenario needs tracking-smc, path-following-smc or polar-smc"),
+                format!("{kind} drives the AGV; a [car] scenario needs tracking-smc, path-following-smc, polar-smc, pure-pursuit, stanley, kanayama or lqr"),
             ));
         }
         if self.agv.is_some() && !self.controller.is_agv_law() {
@@ -738,12 +764,8 @@ impl Scenario {
                 .as_ref()
                 .ok_or_else(|| SimError::invalid("path", "this scenario needs a [path] table"))?;
             match (&p.builtin, &p.waypoints) {
-                (Some(b), None) if b == "solea" => {}
                 (Some(b), None) => {
-                    return Err(SimError::invalid(
-                        "path.builtin",
-                        format!("unknown path `{b}` (known: solea)"),
-                    ))
+                    crate::paths::builtin_path(b)?;
                 }
                 (None, Some(w)) => {
                     if w.len() < 2 {
@@ -936,6 +958,10 @@ mod tests {
                     ControllerSpec::PathFollowingSmc(PathFollowingConfig::default())
                 }
                 "polar-smc" => ControllerSpec::PolarSmc(PolarConfig::default()),
+                "pure-pursuit" => ControllerSpec::PurePursuit(PurePursuitConfig::default()),
+                "stanley" => ControllerSpec::Stanley(StanleyConfig::default()),
+                "kanayama" => ControllerSpec::Kanayama(KanayamaConfig::default()),
+                "lqr" => ControllerSpec::Lqr(LqrConfig::default()),
                 "cmsmc" => ControllerSpec::Cmsmc(AgvSmcConfig::default()),
                 "switching-smc" => ControllerSpec::SwitchingSmc(AgvSmcConfig::default()),
                 "cascade" => ControllerSpec::Cascade(CascadeConfig {

@@ -1,0 +1,491 @@
+//! The controller comparison (`cybercar compare`, `cybercar.compare(...)`): every car law on every
+//! path for Table 4's cases A, B and C, each law with its documented defaults (`[controller]`
+//! holding only `kind`).
+//!
+//! One run of the comparison is the scenario [`scenario`] builds:
+//! - the car of the built-ins: wheelbase 2 m, steering actuator stopped at 1 rad, 1 kHz;
+//! - the path planned with the default planner settings;
+//! - case **A**: the car starts on the trajectory's start pose, no noise;
+//! - case **B**: Table 4 B's initial pose error, carried to any path in the frame of its start
+//!   pose: on the paper's path the car starts at (1, 9, pi/8) and the trajectory at (3, 7, 0), so
+//!   the car starts [`CASE_B_OFFSET`] = 2 m behind, 2 m to the left of and pi/8 rad to the left of
+//!   the start pose (x0 + dx cos th0 - dy sin th0, y0 + dx sin th0 + dy cos th0, th0 + dth);
+//!   on the paper's path this is (1, 9, pi/8) exactly;
+//! - case **C**: Table 4 C's input disturbance, [`NoiseConfig::paper`] (mean 0, variance 0.05,
+//!   held 10 ms, on the steering command), seeded per run.
+//!
+//! Rows come in controller-major, then path, then case order; a row's metrics are the means over
+//! its seeds ([`mean_metrics`]: finite values only, the mean `sum / n` of the values sorted
+//! ascending, the arithmetic of `cybercar sweep`'s means, so the CLI and [`compare`] agree to the
+//! bit). Seeds are `1 ..= seeds` (the built-ins use seed 1).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use cybercar_core::{wrap_angle, Pose};
+use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
+use crate::noise::NoiseConfig;
+use crate::paths::builtin_path;
+use crate::scenario::{CarSpec, ControllerSpec, PathSpec, PoseSpec, Scenario};
+
+/// Metric values of one run (or their means over seeds), keyed as in `cybercar run --json`.
+pub type Metrics = BTreeMap<String, Option<f64>>;
+
+/// Every car law, in the order rows are printed: the papers' SMCs, then the baselines.
+pub const COMPARE_CONTROLLERS: &[&str] = &[
+    "tracking-smc",
+    "path-following-smc",
+    "polar-smc",
+    "pure-pursuit",
+    "stanley",
+    "kanayama",
+    "lqr",
+];
+
+/// The default paths: the paper's and ours ([`crate::paths`]).
+pub const COMPARE_PATHS: &[&str] = &["solea", "rounded-rectangle", "chicane", "campus-loop"];
+
+/// Case B's initial pose error in the frame of the path's start pose: (behind m, left m, rad).
+/// From Table 4 B: the car at (1, 9, pi/8), the trajectory's start at (3, 7, 0).
+pub const CASE_B_OFFSET: (f64, f64, f64) = (-2.0, 2.0, core::f64::consts::FRAC_PI_8);
+
+/// The first seed of a comparison (seeds `FIRST_SEED .. FIRST_SEED + seeds`).
+pub const FIRST_SEED: u64 = 1;
+
+/// One of Table 4's cases the comparison runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Case {
+    /// No initial error, no noise.
+    A,
+    /// Table 4 B's initial pose error (see [`CASE_B_OFFSET`]).
+    B,
+    /// Table 4 C's input noise.
+    C,
+}
+
+impl Case {
+    /// Every case, in order.
+    pub const ALL: [Case; 3] = [Case::A, Case::B, Case::C];
+
+    /// "A", "B" or "C".
+    pub fn name(self) -> &'static str {
+        match self {
+            Case::A => "A",
+            Case::B => "B",
+            Case::C => "C",
+        }
+    }
+
+    /// Parses "A", "B" or "C" (either case).
+    pub fn parse(s: &str) -> Result<Case, SimError> {
+        match s.trim() {
+            "A" | "a" => Ok(Case::A),
+            "B" | "b" => Ok(Case::B),
+            "C" | "c" => Ok(Case::C),
+            other => Err(SimError::invalid(
+                "cases",
+                format!("unknown case `{other}` (known: A, B, C)"),
+            )),
+        }
+    }
+}
+
+/// A path of the comparison: a name for the rows and its waypoints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComparePath {
+    /// The built-in name, or a file's stem.
+    pub name: String,
+    /// Whether `name` is a built-in (the scenario then says `builtin = name`).
+    pub builtin: bool,
+    /// Waypoints (x m, y m, theta rad).
+    pub waypoints: Vec<Pose<f64>>,
+}
+
+#[derive(Deserialize)]
+struct WaypointRecord {
+    x: f64,
+    y: f64,
+    theta: f64,
+}
+
+#[derive(Deserialize)]
+struct WaypointFile {
+    waypoints: Vec<WaypointRecord>,
+}
+
+impl ComparePath {
+    /// A built-in path name ([`crate::paths`]), or else a waypoint file (JSON, or TOML when the
+    /// name ends in `.toml`, with a top-level `waypoints` array of `{x, y, theta}`, as
+    /// `cybercar plan --waypoints` reads), named by its file stem.
+    pub fn from_arg(arg: &str) -> Result<ComparePath, SimError> {
+        if let Ok(w) = builtin_path(arg) {
+            return Ok(ComparePath {
+                name: arg.to_string(),
+                builtin: true,
+                waypoints: w,
+            });
+        }
+        let path = Path::new(arg);
+        if !path.exists() {
+            let known: Vec<&str> = crate::paths::builtin_path_names().collect();
+            return Err(SimError::invalid(
+                "paths",
+                format!(
+                    "`{arg}` is neither a built-in path ({}) nor a file",
+                    known.join(", ")
+                ),
+            ));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+            path: arg.to_string(),
+            source: std::sync::Arc::new(e),
+        })?;
+        let parse = |message: String| SimError::Parse {
+            origin: arg.to_string(),
+            message,
+            source: None,
+        };
+        let is_toml = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+        let file: WaypointFile = if is_toml {
+            toml::from_str(&text).map_err(|e| parse(e.message().trim_end().replace('\n', " ")))?
+        } else {
+            serde_json::from_str(&text).map_err(|e| parse(e.to_string()))?
+        };
+        let name = path
+            .file_stem()
+            .map_or_else(|| arg.to_string(), |s| s.to_string_lossy().into_owned());
+        Ok(ComparePath {
+            name,
+            builtin: false,
+            waypoints: file
+                .waypoints
+                .into_iter()
+                .map(|w| Pose::new(w.x, w.y, w.theta))
+                .collect(),
+        })
+    }
+}
+
+/// The initial pose of `case` on a path starting at `start`: `None` (the trajectory's start)
+/// except in case B ([`CASE_B_OFFSET`] in the start pose's frame).
+pub fn initial_pose(start: Pose<f64>, case: Case) -> Option<PoseSpec> {
+    match case {
+        Case::B => {
+            let (dx, dy, dth) = CASE_B_OFFSET;
+            let (s, c) = start.theta.sin_cos();
+            Some(PoseSpec {
+                x: start.x + dx * c - dy * s,
+                y: start.y + dx * s + dy * c,
+                theta: wrap_angle(start.theta + dth),
+            })
+        }
+        Case::A | Case::C => None,
+    }
+}
+
+/// The scenario of one comparison run: `kind` with its defaults on `path` in `case` (see the
+/// module docs), seed `seed`.
+pub fn scenario(kind: &str, path: &ComparePath, case: Case, seed: u64) -> Result<Scenario, SimError> {
+    let controller = ControllerSpec::default_for(kind)
+        .filter(|c| c.car_law().is_some())
+        .ok_or_else(|| {
+            SimError::invalid(
+                "controllers",
+                format!(
+                    "`{kind}` is not a car law (known: {})",
+                    COMPARE_CONTROLLERS.join(", ")
+                ),
+            )
+        })?;
+    let start = *path
+        .waypoints
+        .first()
+        .ok_or_else(|| SimError::invalid("paths", format!("{}: no waypoints", path.name)))?;
+    let path_spec = if path.builtin {
+        PathSpec {
+            builtin: Some(path.name.clone()),
+            waypoints: None,
+        }
+    } else {
+        PathSpec {
+            builtin: None,
+            waypoints: Some(path.waypoints.iter().map(|p| [p.x, p.y, p.theta]).collect()),
+        }
+    };
+    let sc = Scenario {
+        name: format!("compare {kind} {} {}", path.name, case.name()),
+        description: String::new(),
+        period_s: 1e-3,
+        substeps: 1,
+        duration_s: None,
+        seed,
+        log_decimation: 10,
+        path: Some(path_spec),
+        reference: None,
+        car: Some(CarSpec {
+            wheelbase_m: 2.0,
+            steering_limit_rad: 1.0,
+            ..CarSpec::default()
+        }),
+        agv: None,
+        controller,
+        initial_pose: initial_pose(start, case),
+        noise: match case {
+            Case::C => NoiseConfig::paper(),
+            Case::A | Case::B => NoiseConfig::default(),
+        },
+        disturbances: Vec::new(),
+        loads: Vec::new(),
+        metrics: Default::default(),
+    };
+    sc.validate()?;
+    Ok(sc)
+}
+
+/// What to compare.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompareSpec {
+    /// Controller kinds (default [`COMPARE_CONTROLLERS`]).
+    pub controllers: Vec<String>,
+    /// Cases (default A, B, C).
+    pub cases: Vec<Case>,
+    /// Paths (default [`COMPARE_PATHS`]).
+    pub paths: Vec<ComparePath>,
+    /// Seeds per row, >= 1 (seeds `FIRST_SEED ..`).
+    pub seeds: u64,
+}
+
+impl CompareSpec {
+    /// From the CLI's and Python's arguments: `None` takes the defaults. Checks every name.
+    pub fn new(
+        controllers: Option<&[String]>,
+        cases: Option<&[String]>,
+        paths: Option<&[String]>,
+        seeds: u64,
+    ) -> Result<CompareSpec, SimError> {
+        let controllers: Vec<String> = match controllers {
+            Some(c) => c.iter().map(|s| s.trim().to_string()).collect(),
+            None => COMPARE_CONTROLLERS.iter().map(|s| s.to_string()).collect(),
+        };
+        let cases = match cases {
+            Some(c) => c.iter().map(|s| Case::parse(s)).collect::<Result<_, _>>()?,
+            None => Case::ALL.to_vec(),
+        };
+        let paths = match paths {
+            Some(p) => p
+                .iter()
+                .map(|s| ComparePath::from_arg(s.trim()))
+                .collect::<Result<_, _>>()?,
+            None => COMPARE_PATHS
+                .iter()
+                .map(|s| ComparePath::from_arg(s))
+                .collect::<Result<_, _>>()?,
+        };
+        if seeds == 0 {
+            return Err(SimError::invalid("seeds", "must be at least 1"));
+        }
+        let spec = CompareSpec {
+            controllers,
+            cases,
+            paths,
+            seeds,
+        };
+        // Every combination must build (unknown kinds, bad waypoints) before anything runs.
+        for row in spec.rows() {
+            row.scenario(FIRST_SEED)?;
+        }
+        Ok(spec)
+    }
+
+    /// The rows, controller-major, then path, then case.
+    pub fn rows(&self) -> Vec<RowSpec<'_>> {
+        let mut rows = Vec::new();
+        for c in &self.controllers {
+            for p in &self.paths {
+                for &case in &self.cases {
+                    rows.push(RowSpec {
+                        controller: c,
+                        path: p,
+                        case,
+                    });
+                }
+            }
+        }
+        rows
+    }
+}
+
+/// One row to run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RowSpec<'a> {
+    /// Controller kind.
+    pub controller: &'a str,
+    /// Path.
+    pub path: &'a ComparePath,
+    /// Case.
+    pub case: Case,
+}
+
+impl RowSpec<'_> {
+    /// The row's scenario at `seed`.
+    pub fn scenario(&self, seed: u64) -> Result<Scenario, SimError> {
+        scenario(self.controller, self.path, self.case, seed)
+    }
+}
+
+/// One row of the comparison.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CompareRow {
+    /// Controller kind.
+    pub controller: String,
+    /// Path name.
+    pub path: String,
+    /// "A", "B" or "C".
+    pub case: String,
+    /// Means over the seeds; `None` where the metric does not apply.
+    pub metrics: Metrics,
+}
+
+/// The metrics of one run of `sc` at `seed` (the log keeps one sample; the metrics use every
+/// step). A non-finite metric is `None`.
+pub fn run_metrics(sc: &Scenario, seed: u64) -> Result<Metrics, SimError> {
+    let mut sc = sc.clone();
+    sc.seed = seed;
+    sc.log_decimation = usize::MAX / 2;
+    let mut m = crate::runner::run(&sc)?.metrics;
+    for v in m.values_mut() {
+        if v.is_some_and(|x| !x.is_finite()) {
+            *v = None;
+        }
+    }
+    Ok(m)
+}
+
+/// The mean of the finite values: sorted ascending, summed left to right, divided by their count
+/// (`cybercar sweep`'s mean); `None` without any.
+pub fn mean(values: &[f64]) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// Each metric's [`mean`] over the runs (keys of every run; `None` where no run has a value).
+pub fn mean_metrics(runs: &[Metrics]) -> Metrics {
+    let mut columns: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for m in runs {
+        for (k, v) in m {
+            let col = columns.entry(k.clone()).or_default();
+            if let Some(v) = v {
+                col.push(*v);
+            }
+        }
+    }
+    columns.into_iter().map(|(k, v)| (k, mean(&v))).collect()
+}
+
+/// Runs the comparison on `threads` worker threads (0: every core), each (row, seed) a job taken
+/// in order; the results do not depend on the thread count.
+pub fn compare(spec: &CompareSpec, threads: usize) -> Result<Vec<CompareRow>, SimError> {
+    let rows = spec.rows();
+    let jobs: Vec<(usize, u64)> = (0..rows.len())
+        .flat_map(|r| (0..spec.seeds).map(move |k| (r, FIRST_SEED + k)))
+        .collect();
+    let threads = if threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        threads
+    }
+    .clamp(1, jobs.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<std::sync::Mutex<Option<Result<Metrics, SimError>>>> =
+        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&(r, seed)) = jobs.get(i) else {
+                    break;
+                };
+                let out = rows[r].scenario(seed).and_then(|sc| run_metrics(&sc, seed));
+                if let Ok(mut slot) = results[i].lock() {
+                    *slot = Some(out);
+                }
+            });
+        }
+    });
+    let mut per_row: Vec<Vec<Metrics>> = rows.iter().map(|_| Vec::new()).collect();
+    for (&(r, seed), slot) in jobs.iter().zip(results) {
+        let out = slot
+            .into_inner()
+            .ok()
+            .flatten()
+            .ok_or_else(|| SimError::Worker(format!("compare job (row {r}, seed {seed}) lost")))?;
+        per_row[r].push(out?);
+    }
+    Ok(rows
+        .iter()
+        .zip(per_row)
+        .map(|(row, runs)| CompareRow {
+            controller: row.controller.to_string(),
+            path: row.path.name.clone(),
+            case: row.case.name().to_string(),
+            metrics: mean_metrics(&runs),
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn case_b_is_table_4_b_on_the_papers_path_and_rotates_with_the_start() {
+        let solea = ComparePath::from_arg("solea").unwrap();
+        let p = initial_pose(solea.waypoints[0], Case::B).unwrap();
+        // Exact: 3 - 2 cos 0 - 2 sin 0 = 1, 7 - 2 sin 0 + 2 cos 0 = 9 (solea-b.toml's numbers).
+        assert_eq!((p.x, p.y, p.theta), (1.0, 9.0, 0.39269908169872414));
+        // Heading north from the origin: 2 m behind is -y, 2 m left is -x.
+        let q = initial_pose(Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2), Case::B).unwrap();
+        assert!((q.x + 2.0).abs() < 1e-12 && (q.y + 2.0).abs() < 1e-12, "{q:?}");
+        assert!(initial_pose(solea.waypoints[0], Case::A).is_none());
+    }
+
+    #[test]
+    fn bad_names_are_typed_errors_naming_the_input() {
+        let e = CompareSpec::new(Some(&["pid".into()]), None, Some(&["solea".into()]), 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("controllers") && e.contains("pid"), "{e}");
+        let e = CompareSpec::new(None, Some(&["D".into()]), Some(&["solea".into()]), 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("cases") && e.contains("`D`"), "{e}");
+        let e = CompareSpec::new(None, None, Some(&["nowhere.json".into()]), 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("paths") && e.contains("nowhere.json"), "{e}");
+        let e = CompareSpec::new(Some(&["cmsmc".into()]), None, None, 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a car law"), "{e}");
+        assert!(CompareSpec::new(None, None, None, 0).is_err());
+    }
+
+    #[test]
+    fn mean_ignores_missing_and_non_finite_values() {
+        assert_eq!(mean(&[3.0, f64::NAN, 1.0]), Some(2.0));
+        assert_eq!(mean(&[]), None);
+        let a: Metrics = [("x".to_string(), Some(1.0)), ("y".to_string(), None)].into();
+        let b: Metrics = [("x".to_string(), Some(2.0)), ("y".to_string(), None)].into();
+        let m = mean_metrics(&[a, b]);
+        assert_eq!(m["x"], Some(1.5));
+        assert_eq!(m["y"], None);
+    }
+}
