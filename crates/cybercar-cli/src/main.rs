@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod compare;
 mod figures;
 mod list;
 mod mcap_log;
@@ -37,6 +38,9 @@ enum Command {
     Table4(table4::Table4Args),
     /// Run a scenario over many seeds (and swept fields) in parallel; print metric distributions.
     Sweep(sweep::cli::SweepArgs),
+    /// Compare every car law (SMCs and baselines, default tuning) on the paper's and the
+    /// built-in paths for Table 4's cases A, B and C.
+    Compare(compare::CompareArgs),
 }
 
 /// An error caused by the user's input: reported in one line, exit code 2.
@@ -59,6 +63,7 @@ fn run() -> anyhow::Result<()> {
         Command::List(args) => list::run(&args),
         Command::Table4(args) => table4::run(&args),
         Command::Sweep(args) => sweep::cli::run(&args),
+        Command::Compare(args) => compare::run(&args),
     }
 }
 

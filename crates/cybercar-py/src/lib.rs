@@ -6,6 +6,7 @@
 
 use pyo3::prelude::*;
 
+mod compare;
 mod control;
 mod convert;
 mod errors;
@@ -27,6 +28,7 @@ fn _cybercar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run_scenario_toml, m)?)?;
     m.add_function(wrap_pyfunction!(sim::scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(sim::scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     m.add_class::<control::TrackingSmc>()?;
     m.add_class::<control::TrackingOutput>()?;
     m.add_class::<control::PathFollowingSmc>()?;

@@ -10,7 +10,7 @@ use crate::convert::{json_to_py, py_to_json, runlog_to_dict};
 use crate::errors::{detached, Failure};
 
 /// The Python class of a simulator error, by who is at fault.
-fn failure(e: SimError) -> Failure {
+pub(crate) fn failure(e: SimError) -> Failure {
     let msg = e.to_string();
     #[allow(unreachable_patterns)] // variants added later default to the scenario's fault
     match e {

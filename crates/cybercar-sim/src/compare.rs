@@ -189,7 +189,12 @@ pub fn initial_pose(start: Pose<f64>, case: Case) -> Option<PoseSpec> {
 
 /// The scenario of one comparison run: `kind` with its defaults on `path` in `case` (see the
 /// module docs), seed `seed`.
-pub fn scenario(kind: &str, path: &ComparePath, case: Case, seed: u64) -> Result<Scenario, SimError> {
+pub fn scenario(
+    kind: &str,
+    path: &ComparePath,
+    case: Case,
+    seed: u64,
+) -> Result<Scenario, SimError> {
     let controller = ControllerSpec::default_for(kind)
         .filter(|c| c.car_law().is_some())
         .ok_or_else(|| {
@@ -422,11 +427,10 @@ pub fn compare(spec: &CompareSpec, threads: usize) -> Result<Vec<CompareRow>, Si
     });
     let mut per_row: Vec<Vec<Metrics>> = rows.iter().map(|_| Vec::new()).collect();
     for (&(r, seed), slot) in jobs.iter().zip(results) {
-        let out = slot
-            .into_inner()
-            .ok()
-            .flatten()
-            .ok_or_else(|| SimError::Worker(format!("compare job (row {r}, seed {seed}) lost")))?;
+        let out =
+            slot.into_inner().ok().flatten().ok_or_else(|| {
+                SimError::Worker(format!("compare job (row {r}, seed {seed}) lost"))
+            })?;
         per_row[r].push(out?);
     }
     Ok(rows
@@ -453,7 +457,10 @@ mod tests {
         assert_eq!((p.x, p.y, p.theta), (1.0, 9.0, 0.39269908169872414));
         // Heading north from the origin: 2 m behind is -y, 2 m left is -x.
         let q = initial_pose(Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2), Case::B).unwrap();
-        assert!((q.x + 2.0).abs() < 1e-12 && (q.y + 2.0).abs() < 1e-12, "{q:?}");
+        assert!(
+            (q.x + 2.0).abs() < 1e-12 && (q.y + 2.0).abs() < 1e-12,
+            "{q:?}"
+        );
         assert!(initial_pose(solea.waypoints[0], Case::A).is_none());
     }
 

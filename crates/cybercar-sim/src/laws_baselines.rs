@@ -15,9 +15,9 @@
 //! ([`MetricFrame::Trajectory`]).
 
 use cybercar_core::control::{
-    ConfigError, Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput, Lqr, LqrConfig,
-    LqrInput, LqrOutput, PurePursuit, PurePursuitConfig, PurePursuitInput, PurePursuitOutput,
-    Stanley, StanleyConfig, StanleyInput, StanleyOutput,
+    ConfigError, Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput, Lqr, LqrConfig, LqrInput,
+    LqrOutput, PurePursuit, PurePursuitConfig, PurePursuitInput, PurePursuitOutput, Stanley,
+    StanleyConfig, StanleyInput, StanleyOutput,
 };
 use cybercar_core::path::{ClosestPointTracker, Path};
 

@@ -96,6 +96,9 @@ mod tests {
             assert!(t.duration() > 40.0, "{name}: {} s", t.duration());
         }
         let e = builtin_path("oval").unwrap_err().to_string();
-        assert!(e.contains("path.builtin") && e.contains("campus-loop"), "{e}");
+        assert!(
+            e.contains("path.builtin") && e.contains("campus-loop"),
+            "{e}"
+        );
     }
 }

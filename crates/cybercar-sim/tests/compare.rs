@@ -42,7 +42,10 @@ fn metric(r: &CompareRow, key: &str) -> f64 {
 #[test]
 fn every_kind_runs_kind_only_on_every_path() {
     let rows = rows();
-    assert_eq!(rows.len(), COMPARE_CONTROLLERS.len() * COMPARE_PATHS.len() * 2);
+    assert_eq!(
+        rows.len(),
+        COMPARE_CONTROLLERS.len() * COMPARE_PATHS.len() * 2
+    );
     for kind in COMPARE_CONTROLLERS {
         for path in COMPARE_PATHS {
             // The scenario text a user would write: `[controller]` with only `kind`.
@@ -57,7 +60,10 @@ fn every_kind_runs_kind_only_on_every_path() {
                 .unwrap();
             // Ran to the end of the trajectory plus the 5 s settling time, with finite errors.
             assert!(metric(r, "duration_s") > 40.0, "{kind} {path}");
-            assert!(metric(r, "max_lateral_error_m").is_finite(), "{kind} {path}");
+            assert!(
+                metric(r, "max_lateral_error_m").is_finite(),
+                "{kind} {path}"
+            );
         }
     }
 }

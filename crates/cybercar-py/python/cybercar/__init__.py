@@ -13,6 +13,8 @@ this package is a thin layer over the extension module ``cybercar._cybercar``.
   :func:`scenario` returns) and gives a :class:`SimulationResult`: numpy arrays of every logged
   signal and the metrics ``cybercar run NAME --json`` prints; :func:`sweep` runs many, on any
   ``concurrent.futures.Executor``.
+- :func:`compare` runs every car law (the SMCs and the baselines, default tuning) on the paper's
+  and the built-in paths for Table 4's cases A, B, C: the rows ``cybercar compare --json`` prints.
 
 Errors are :class:`CybercarError` subclasses; those caused by the input (:class:`PlanError`,
 :class:`ScenarioError`, :class:`ConfigError`) are also ``ValueError``.
@@ -37,6 +39,7 @@ from ._cybercar import (
     TrackingSmc,
     Trajectory,
     __version__,
+    compare,
     example_waypoints,
     plan,
     planner_defaults,
@@ -65,6 +68,7 @@ __all__ = [
     "TrackingSmc",
     "Trajectory",
     "__version__",
+    "compare",
     "example_waypoints",
     "plan",
     "planner_defaults",

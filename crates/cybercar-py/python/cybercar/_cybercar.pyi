@@ -54,6 +54,13 @@ def run_scenario(scenario: _ScenarioLike, seed: Optional[int] = None) -> Dict[st
 def run_scenario_toml(text: str, origin: str, seed: Optional[int] = None) -> Dict[str, Any]: ...
 def scenarios() -> List[str]: ...
 def scenario(name: _ScenarioLike) -> Dict[str, Any]: ...
+def compare(
+    controllers: Optional[Sequence[str]] = None,
+    cases: Optional[Sequence[str]] = None,
+    paths: Optional[Sequence[str]] = None,
+    seeds: int = 1,
+    threads: int = 0,
+) -> List[Dict[str, Any]]: ...
 
 @final
 class Trajectory:
