@@ -453,8 +453,11 @@ mod tests {
     fn case_b_is_table_4_b_on_the_papers_path_and_rotates_with_the_start() {
         let solea = ComparePath::from_arg("solea").unwrap();
         let p = initial_pose(solea.waypoints[0], Case::B).unwrap();
-        // Exact: 3 - 2 cos 0 - 2 sin 0 = 1, 7 - 2 sin 0 + 2 cos 0 = 9 (solea-b.toml's numbers).
-        assert_eq!((p.x, p.y, p.theta), (1.0, 9.0, 0.39269908169872414));
+        // Exact: 3 - 2 cos 0 - 2 sin 0 = 1, 7 - 2 sin 0 + 2 cos 0 = 9, and pi/8 (solea-b.toml's
+        // numbers: its 0.39269908169872414 is FRAC_PI_8).
+        let b = Scenario::builtin("solea-b").unwrap().initial_pose.unwrap();
+        assert_eq!((p.x, p.y, p.theta), (b.x, b.y, b.theta));
+        assert_eq!(p.theta, core::f64::consts::FRAC_PI_8);
         // Heading north from the origin: 2 m behind is -y, 2 m left is -x.
         let q = initial_pose(Pose::new(0.0, 0.0, core::f64::consts::FRAC_PI_2), Case::B).unwrap();
         assert!(
