@@ -18,6 +18,9 @@ use crate::profile::{Motion, SpeedProfile};
 use crate::reference::{Pose, RefSample};
 use crate::scalar::Real;
 
+mod cursor;
+pub use cursor::TrajectoryCursor;
+
 /// One segment's line of Table 3.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -259,7 +262,13 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// Arc length, speed, acceleration and jerk at time `t`, s (clamped: at rest before the
     /// start and after the end). The arc length is global.
     pub fn motion(&self, t: S) -> Motion<S> {
-        match self.local(self.segment_at(t), t) {
+        self.motion_segment(self.segment_at(t), t)
+    }
+
+    /// [`motion`](Self::motion) at `t` s on segment `k` (the one running at `t`).
+    #[inline]
+    fn motion_segment(&self, k: usize, t: S) -> Motion<S> {
+        match self.local(k, t) {
             Some((m, _, s0)) => Motion { s: s0 + m.s, ..m },
             None => Motion::default(),
         }
@@ -268,7 +277,19 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// The reference signals at time `t`, s. Before the start and after the end the reference
     /// stands at the first or last pose, at rest. Never allocates, never panics.
     pub fn sample(&self, t: S) -> RefSample<S> {
-        let Some((m, curve, s0)) = self.local(self.segment_at(t), t) else {
+        self.sample_segment(self.segment_at(t), t)
+    }
+
+    /// A cursor at the start of this trajectory, for times that mostly increase (a control
+    /// loop): the same samples, without the segment search.
+    pub const fn cursor(&self) -> TrajectoryCursor<'a, S> {
+        TrajectoryCursor::new(*self)
+    }
+
+    /// [`sample`](Self::sample) at `t` s on segment `k` (the one running at `t`).
+    #[inline]
+    fn sample_segment(&self, k: usize, t: S) -> RefSample<S> {
+        let Some((m, curve, s0)) = self.local(k, t) else {
             return RefSample::default();
         };
         let u = curve.u_at_arc_length_approx(m.s);
@@ -292,8 +313,9 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// Fills `out[i]` with the sample at `t0 + i * dt` (s) and returns how many it wrote (all
     /// of `out`). Never allocates.
     pub fn sample_into(&self, t0: S, dt: S, out: &mut [RefSample<S>]) -> usize {
+        let mut c = self.cursor();
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.sample(t0 + S::from_index(i) * dt);
+            *o = c.sample(t0 + S::from_index(i) * dt);
         }
         out.len()
     }
@@ -446,6 +468,13 @@ mod owned {
         /// reference stands at the first or last pose, at rest. Never allocates.
         pub fn sample(&self, t: S) -> RefSample<S> {
             self.view().sample(t)
+        }
+
+        /// A sampling cursor at the start, for times that mostly increase (a control loop):
+        /// the same samples as [`sample`](Self::sample), bit for bit, without the segment
+        /// search ([`TrajectoryCursor`]).
+        pub fn cursor(&self) -> TrajectoryCursor<'_, S> {
+            self.view().cursor()
         }
 
         /// Fills `out[i]` with the sample at `t0 + i * dt` (s) and returns how many it wrote
