@@ -9,6 +9,13 @@
 //! ```sh
 //! CYBERCAR_BLESS_GOLDEN=1 cargo test --test golden
 //! ```
+//!
+//! One comparison mode is not by bits (issue 14): the metrics of the path-following scenarios
+//! (`kind = "path-following-smc"`) are compared to 1e-9 (absolute, or relative above 1). Their
+//! closest point is warm-started from the last foot point instead of refined from the best of a
+//! coarse scan; Newton stops on a step below 1e-12 in u from either start, at a foot point that
+//! can differ in the last bits, and the run carries that into its metrics (measured: at most
+//! ~4e-15, i.e. ~1e-12 relative). Everything else stays bit-identical.
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -19,6 +26,19 @@ use cybercar::sim::scenario::builtin_names;
 use cybercar::sim::Scenario;
 
 const BLESS_ENV: &str = "CYBERCAR_BLESS_GOLDEN";
+
+/// The 1e-9 comparison of the path-following scenarios' metrics (issue 14, see the module doc).
+const PATH_FOLLOWING_TOL: f64 = 1e-9;
+
+/// The built-ins whose law is the path-following SMC (their metrics compare to 1e-9).
+fn path_following_builtins() -> Vec<String> {
+    builtin_names()
+        .filter(|n| {
+            Scenario::builtin(n).expect("built-in loads").controller.kind() == "path-following-smc"
+        })
+        .map(|n| format!("{n}/"))
+        .collect()
+}
 
 fn golden_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden.json")
@@ -104,7 +124,11 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
     }
     let text = std::fs::read_to_string(golden_path()).expect("tests/data/golden.json exists");
     let golden: BTreeMap<String, Entry> = serde_json::from_str(&text).expect("golden file parses");
+    let tolerant = path_following_builtins();
+    // Issue 14 warm-starts the closest point of solea-d (path following); the mode must apply.
+    assert!(tolerant.iter().any(|p| p == "solea-d/"), "{tolerant:?}");
     let mut diffs = Vec::new();
+    let mut worst = 0.0f64;
     for (key, entry) in &golden {
         let want = entry
             .bits
@@ -115,7 +139,13 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
             None if want.is_none() => {}
             None => diffs.push(format!("{key}: missing now (was {want:?})")),
             Some(got) => {
+                let close = tolerant.iter().any(|p| key.starts_with(p.as_str()));
                 let same = match (got, want) {
+                    (Some(g), Some(w)) if close => {
+                        let d = (g - w).abs() / w.abs().max(1.0);
+                        worst = worst.max(d);
+                        d <= PATH_FOLLOWING_TOL
+                    }
                     (Some(g), Some(w)) => g.to_bits() == w.to_bits(),
                     (None, None) => true,
                     _ => false,
@@ -126,6 +156,7 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
             }
         }
     }
+    eprintln!("path-following metrics: largest difference {worst:e} (allowed {PATH_FOLLOWING_TOL:e})");
     // New metrics may appear (issue 12 adds some); none of the guarded ones may move or vanish.
     assert!(
         diffs.is_empty(),

@@ -11,6 +11,7 @@
 
 use cybercar_core::control::{control_point, relative_pose_rotated};
 use cybercar_core::path::ClosestPointTracker;
+use cybercar_core::trajectory::TrajectoryCursor;
 use cybercar_core::{wrap_angle, Pose};
 
 use crate::error::SimError;
@@ -173,6 +174,8 @@ enum Rig<'p> {
 pub struct Simulation<'p> {
     sc: Scenario,
     plan: Option<&'p Plan>,
+    /// The monotone-time sampling cursor on the plan (the loop's time only increases).
+    cursor: Option<TrajectoryCursor<'p, f64>>,
     rig: Rig<'p>,
     io: LoopIo,
     k: u64,
@@ -331,6 +334,7 @@ impl<'p> Simulation<'p> {
         Ok(Simulation {
             sc,
             plan,
+            cursor: plan.map(|p| p.trajectory().cursor()),
             rig,
             io: LoopIo {
                 noise,
@@ -381,7 +385,7 @@ impl<'p> Simulation<'p> {
                 tracker,
                 rear,
                 look_ahead,
-            } => match self.plan {
+            } => match self.cursor.as_mut() {
                 Some(plan) => {
                     let mut car = CarStep {
                         plant,
@@ -407,7 +411,7 @@ impl<'p> Simulation<'p> {
                     next_load,
                     last_speed,
                 };
-                agv.step(self.plan, &self.sc, t, self.k == 0, log_now, &mut self.io);
+                agv.step(self.cursor.as_mut(), &self.sc, t, self.k == 0, log_now, &mut self.io);
                 true
             }
         };
@@ -460,7 +464,13 @@ struct CarStep<'a, 'p> {
 impl CarStep<'_, '_> {
     /// Reference, law, noise, plant, metrics and log of one control period at `t` s.
     #[inline]
-    fn step(&mut self, plan: &Plan, t: f64, log_now: bool, io: &mut LoopIo) {
+    fn step(
+        &mut self,
+        plan: &mut TrajectoryCursor<'_, f64>,
+        t: f64,
+        log_now: bool,
+        io: &mut LoopIo,
+    ) {
         let plant = &mut *self.plant;
         let r = plan.sample(t);
         let pose = plant.pose();
@@ -563,7 +573,7 @@ impl AgvStep<'_> {
     #[inline]
     fn step(
         &mut self,
-        plan: Option<&Plan>,
+        plan: Option<&mut TrajectoryCursor<'_, f64>>,
         sc: &Scenario,
         t: f64,
         first: bool,

@@ -90,3 +90,39 @@ fn cursor_handles_times_outside_and_nan_like_random_access() {
         assert_eq!(format!("{a:?}"), format!("{b:?}"), "t {t}");
     }
 }
+
+#[test]
+fn warm_started_closest_point_matches_the_local_scan_on_every_builtin_path() {
+    for (name, _, plan) in plans() {
+        let path = plan.trajectory().path();
+        let (mut warm, mut scan) = (plan.tracker(), plan.tracker());
+        // A control point 5 mm further along each step (5 m/s at 1 kHz) wobbling up to 0.5 m
+        // either side with a 7 m wavelength: a car weaving about its path.
+        let mut s = 0.0;
+        let mut worst = 0.0f64;
+        let mut steps = 0u32;
+        while s < path.length() + 0.5 {
+            let p = path.point_at(s.min(path.length()));
+            let off = 0.5 * (std::f64::consts::TAU * s / 7.0).sin();
+            let (sn, cs) = p.pose.theta.sin_cos();
+            let (x, y) = (p.pose.x - off * sn, p.pose.y + off * cs);
+            let a = warm.update(x, y);
+            let b = scan.update_scan(x, y);
+            let (la, lb) = (warm.last(), scan.last());
+            for d in [
+                a.pose.x - b.pose.x,
+                a.pose.y - b.pose.y,
+                a.s - b.s,
+                la.offset - lb.offset,
+                a.pose.theta - b.pose.theta,
+            ] {
+                worst = worst.max(d.abs());
+            }
+            s += 0.005;
+            steps += 1;
+        }
+        // Issue 14: the same foot point as the scan within 1e-9 m (both stop Newton at a step
+        // below 1e-12 in u; the curves are tens of metres long at most).
+        assert!(worst < 1e-9, "{name}: {worst} m over {steps} steps");
+    }
+}

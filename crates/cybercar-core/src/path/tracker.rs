@@ -22,9 +22,14 @@ pub struct Projection<S> {
 
 /// Finds the point of a path closest to a moving query point (the vehicle's control point).
 ///
-/// Each [`update`](Self::update) looks only at the segment of the last match and its two
-/// neighbours: a coarse scan of 9 points on each, then Newton's iteration on
-/// (p(u) - q) . p'(u) = 0 that may step onto a neighbouring segment. The cost is bounded and
+/// Each [`update`](Self::update) is warm-started: while the query has moved less than a quarter of
+/// the current segment since the last update, Newton's iteration on (p(u) - q) . p'(u) = 0 starts
+/// at the last foot point (it may step onto a neighbouring segment), with no scan at all; it
+/// falls back to [`update_scan`](Self::update_scan) after a larger move or where Newton does not
+/// converge on a locally convex distance. `update_scan` looks at the segment of the last match and
+/// its two neighbours: a coarse scan of 9 points on each, then the same Newton iteration from the
+/// best. Both find the same foot point to ~1e-12 in u (tested against each other on every built-in
+/// path to 1e-9 m). The cost is bounded and
 /// independent of the path length (no scan of the whole path), nothing allocates, nothing panics.
 /// A query further than one segment away from the last match may lock onto a local minimum:
 /// call [`relocate`](Self::relocate) (a whole-path scan) after a jump.
@@ -46,6 +51,8 @@ pub struct Projection<S> {
 pub struct ClosestPointTracker<'a, S> {
     segments: &'a [PathSegment<S>],
     last: Projection<S>,
+    /// The query point of the last update, m (`None`: start, reset or relocate: scan next).
+    last_query: Option<(S, S)>,
 }
 
 /// Samples per segment of the coarse scan (u = 0, 1/8, ..., 1).
@@ -54,6 +61,9 @@ const COARSE: usize = 8;
 const NEWTON_ITERS: usize = 12;
 /// Segment hops allowed per update: the search window.
 const MAX_HOPS: usize = 2;
+/// The warm start applies while the query moved less than this fraction of the current
+/// segment's length since the last update (at 1 kHz a car moves millimetres a step).
+const WARM_REACH: f64 = 0.25;
 
 impl<'a, S: Real> ClosestPointTracker<'a, S> {
     /// A tracker on the placed segments of a path, starting at the path start.
@@ -63,6 +73,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         let mut t = ClosestPointTracker {
             segments,
             last: Projection::default(),
+            last_query: None,
         };
         t.reset();
         t
@@ -76,6 +87,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
 
     /// Back to the path start.
     pub fn reset(&mut self) {
+        self.last_query = None;
         if let Some(first) = self.segments.first() {
             let p = first.curve.eval(S::zero());
             self.last = self.projection_at(0, &p, p.x, p.y);
@@ -102,15 +114,36 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         if !found {
             return PathPoint::default();
         }
+        self.last_query = None;
         self.refine(best.0, best.1, x, y)
     }
 
     /// The path point closest to (x, y) in m, searched near the last match; also updates
     /// [`last`](Self::last) (signed offset, d(curvature)/ds, segment and u there).
     pub fn update(&mut self, x: S, y: S) -> PathPoint<S> {
+        if let Some((qx, qy)) = self.last_query {
+            let seg = self.last.segment;
+            if let Some(placed) = self.segments.get(seg) {
+                let reach = placed.curve.length() * S::from_f64(WARM_REACH);
+                if dist2((qx, qy), x, y) < reach * reach {
+                    let (seg, u, converged) = self.newton(seg, self.last.u, x, y);
+                    if converged {
+                        self.last_query = Some((x, y));
+                        return self.finish(seg, u, x, y);
+                    }
+                }
+            }
+        }
+        self.update_scan(x, y)
+    }
+
+    /// [`update`](Self::update) without the warm start: the coarse scan of the last match's
+    /// segment and its neighbours, then Newton from the best (what `update` falls back to).
+    pub fn update_scan(&mut self, x: S, y: S) -> PathPoint<S> {
         if self.segments.is_empty() {
             return PathPoint::default();
         }
+        self.last_query = Some((x, y));
         let cur = self.last.segment.min(self.segments.len() - 1);
         // The last match itself is a candidate, so a steady query keeps its point.
         let p = self.segments[cur].curve.position(self.last.u);
@@ -127,11 +160,26 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
     }
 
     /// Newton's iteration from (segment, u), hopping onto neighbours at the segment ends.
-    fn refine(&mut self, mut seg: usize, mut u: S, x: S, y: S) -> PathPoint<S> {
+    fn refine(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
+        let (seg, u, _) = self.newton(seg, u, x, y);
+        self.finish(seg, u, x, y)
+    }
+
+    /// The projection at (segment, u) for the query (x, y), stored as the last one.
+    fn finish(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
+        let p = self.segments[seg].curve.eval(u);
+        self.last = self.projection_at(seg, &p, x, y);
+        self.last.point
+    }
+
+    /// Newton's iteration from (segment, u), hopping onto neighbours at the segment ends:
+    /// (segment, u, whether it converged inside a segment where the distance is convex).
+    fn newton(&self, mut seg: usize, mut u: S, x: S, y: S) -> (usize, S, bool) {
         let zero = S::zero();
         let one = S::one();
         let tol = S::from_f64(1e-12);
         let mut hops = 0;
+        let mut converged = false;
         for _ in 0..NEWTON_ITERS {
             let c = &self.segments[seg].curve;
             let (px, py) = c.position(u);
@@ -141,6 +189,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             let sq = dx * dx + dy * dy;
             let gp = sq + ex * ddx + ey * ddy;
             // Newton where the distance is locally convex, a gradient step otherwise.
+            let convex = gp > zero;
             let denom = if gp > zero { gp } else { sq };
             // A NaN or zero denominator (a cusp, or NaN input) ends the iteration.
             if denom.partial_cmp(&zero) != Some(core::cmp::Ordering::Greater) {
@@ -156,6 +205,9 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
                 }
                 u = one;
                 if g < zero {
+                    // Clamped at the path end (the distance still falls past it) converges;
+                    // at a segment end with the hops spent it does not.
+                    converged = seg + 1 == self.segments.len();
                     break;
                 }
             } else if next < zero {
@@ -167,19 +219,19 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
                 }
                 u = zero;
                 if g > zero {
+                    converged = seg == 0;
                     break;
                 }
             } else {
                 let step = (next - u).abs();
                 u = next;
                 if step < tol {
+                    converged = convex;
                     break;
                 }
             }
         }
-        let p = self.segments[seg].curve.eval(u);
-        self.last = self.projection_at(seg, &p, x, y);
-        self.last.point
+        (seg, u, converged)
     }
 
     fn projection_at(&self, seg: usize, p: &CurvePoint<S>, x: S, y: S) -> Projection<S> {
