@@ -34,7 +34,11 @@ const PATH_FOLLOWING_TOL: f64 = 1e-9;
 fn path_following_builtins() -> Vec<String> {
     builtin_names()
         .filter(|n| {
-            Scenario::builtin(n).expect("built-in loads").controller.kind() == "path-following-smc"
+            Scenario::builtin(n)
+                .expect("built-in loads")
+                .controller
+                .kind()
+                == "path-following-smc"
         })
         .map(|n| format!("{n}/"))
         .collect()
@@ -156,7 +160,9 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
             }
         }
     }
-    eprintln!("path-following metrics: largest difference {worst:e} (allowed {PATH_FOLLOWING_TOL:e})");
+    eprintln!(
+        "path-following metrics: largest difference {worst:e} (allowed {PATH_FOLLOWING_TOL:e})"
+    );
     // New metrics may appear (issue 12 adds some); none of the guarded ones may move or vanish.
     assert!(
         diffs.is_empty(),

@@ -499,7 +499,7 @@ mod owned {
                 0
             };
             Samples {
-                traj: self,
+                cursor: self.cursor(),
                 dt,
                 next: 0,
                 last: n,
@@ -566,10 +566,11 @@ mod owned {
         (buckets, S::from_f64(rate))
     }
 
-    /// Iterator over a trajectory sampled at a fixed period ([`Trajectory::samples`]).
+    /// Iterator over a trajectory sampled at a fixed period ([`Trajectory::samples`]), through
+    /// a [`TrajectoryCursor`] (the times increase).
     #[derive(Clone, Debug)]
     pub struct Samples<'a, S> {
-        traj: &'a Trajectory<S>,
+        cursor: TrajectoryCursor<'a, S>,
         dt: S,
         next: usize,
         last: usize,
@@ -583,12 +584,12 @@ mod owned {
                 return None;
             }
             let t = if self.next == self.last {
-                self.traj.duration
+                self.cursor.trajectory().duration()
             } else {
                 S::from_index(self.next) * self.dt
             };
             self.next += 1;
-            Some(self.traj.sample(t))
+            Some(self.cursor.sample(t))
         }
 
         fn size_hint(&self) -> (usize, Option<usize>) {

@@ -497,6 +497,7 @@ impl Trajectory {
             .into_pyerr(py));
         }
         let columns = detached(py, || {
+            // `samples` walks a TrajectoryCursor (monotone times): the same values as `sample(t)`.
             let it = self.inner.samples(dt);
             let n = it.len();
             let mut c: [Vec<f64>; 12] = std::array::from_fn(|_| Vec::with_capacity(n));

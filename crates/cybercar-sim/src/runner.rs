@@ -411,7 +411,14 @@ impl<'p> Simulation<'p> {
                     next_load,
                     last_speed,
                 };
-                agv.step(self.cursor.as_mut(), &self.sc, t, self.k == 0, log_now, &mut self.io);
+                agv.step(
+                    self.cursor.as_mut(),
+                    &self.sc,
+                    t,
+                    self.k == 0,
+                    log_now,
+                    &mut self.io,
+                );
                 true
             }
         };
@@ -497,15 +504,27 @@ impl CarStep<'_, '_> {
         let (mut ye_rear, mut the_rear) = (None, None);
         let (xe, ye, the) = match self.tracker.as_deref_mut() {
             Some(tr) => {
-                let cp = control_point(&pose, self.look_ahead);
-                let p = tr.update(cp.x, cp.y);
+                // No sin/cos for a control point that is the rear axle (x + 0 cos = x).
+                let p = if self.look_ahead == 0.0 {
+                    tr.update(pose.x, pose.y)
+                } else {
+                    let cp = control_point(&pose, self.look_ahead);
+                    tr.update(cp.x, cp.y)
+                };
                 let off = tr.last().offset;
-                if let Some(rt) = self.rear.as_deref_mut() {
+                let the = wrap_angle(pose.theta - p.pose.theta);
+                if self.look_ahead == 0.0 {
+                    // Without look-ahead the control point is the rear axle: the rear tracker
+                    // would repeat this one's search (same start, same queries), so reuse it.
+                    if self.rear.is_some() {
+                        (ye_rear, the_rear) = (Some(off), Some(the));
+                    }
+                } else if let Some(rt) = self.rear.as_deref_mut() {
                     let pr = rt.update(pose.x, pose.y);
                     ye_rear = Some(rt.last().offset);
                     the_rear = Some(wrap_angle(pose.theta - pr.pose.theta));
                 }
-                (None, off, wrap_angle(pose.theta - p.pose.theta))
+                (None, off, the)
             }
             None => {
                 let e = metric_error(&r.pose, &pose);

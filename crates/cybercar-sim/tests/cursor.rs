@@ -70,7 +70,21 @@ fn cursor_samples_like_random_access_forward_and_after_backward_jumps() {
             // Issue 14 accepts 1e-12 m; the cursor evaluates the same expressions as random
             // access on the same segment, so it is exact.
             assert_eq!(worst, 0.0, "{name} at dt {dt}: {worst}");
-            assert_eq!(segments_seen, traj.segments().len(), "{name}: every segment visited");
+            assert_eq!(
+                segments_seen,
+                traj.segments().len(),
+                "{name}: every segment visited"
+            );
+            // The fixed-period iterator (what Python's `Trajectory.sample` reads) walks a cursor.
+            let n_it = traj.samples(dt).len();
+            for (k, r) in traj.samples(dt).enumerate() {
+                let t = if k + 1 == n_it {
+                    traj.duration()
+                } else {
+                    k as f64 * dt
+                };
+                assert_eq!(r, traj.sample(t), "{name}: samples() at {t}");
+            }
             // The motion query agrees too, and the owned form's cursor is the view's.
             let mut c2 = traj.cursor();
             for t in [0.0, 0.5 * traj.duration(), traj.duration(), 0.25] {
@@ -85,7 +99,16 @@ fn cursor_handles_times_outside_and_nan_like_random_access() {
     let (_, _, plan) = plans().remove(0);
     let view = plan.trajectory().view();
     let mut cur = view.cursor();
-    for t in [-1.0, 1e9, f64::NAN, 3.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, 1.0] {
+    for t in [
+        -1.0,
+        1e9,
+        f64::NAN,
+        3.0,
+        -0.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1.0,
+    ] {
         let (a, b) = (cur.sample(t), view.sample(t));
         assert_eq!(format!("{a:?}"), format!("{b:?}"), "t {t}");
     }

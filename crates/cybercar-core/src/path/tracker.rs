@@ -129,7 +129,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
                     let (seg, u, converged) = self.newton(seg, self.last.u, x, y);
                     if converged {
                         self.last_query = Some((x, y));
-                        return self.finish(seg, u, x, y);
+                        return self.finish_warm(seg, u, x, y);
                     }
                 }
             }
@@ -169,6 +169,30 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
     fn finish(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
         let p = self.segments[seg].curve.eval(u);
         self.last = self.projection_at(seg, &p, x, y);
+        self.last.point
+    }
+
+    /// [`finish`](Self::finish) after a warm start: on the same segment the arc length moves on
+    /// from the last one by a 3-point Gauss-Legendre rule over the few millimetres between the two
+    /// parameters (exact to degree 5: its error is ~(du)^7 of a smooth speed, far below a
+    /// rounding of s), instead of the 8-point rule from the panel start.
+    fn finish_warm(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
+        if seg != self.last.segment {
+            return self.finish(seg, u, x, y);
+        }
+        let placed = &self.segments[seg];
+        let c = &placed.curve;
+        let (u0, s0) = (self.last.u, self.last.point.s - placed.s_start);
+        let (mid, half) = (
+            (u0 + u) * S::from_f64(0.5),
+            (u - u0) * S::from_f64(0.5),
+        );
+        let node = half * S::from_f64(0.774_596_669_241_483_4); // sqrt(3/5)
+        let ds = half
+            * (S::from_f64(5.0 / 9.0) * (c.speed(mid - node) + c.speed(mid + node))
+                + S::from_f64(8.0 / 9.0) * c.speed(mid));
+        let p = c.eval(u);
+        self.last = self.projection_with_s(seg, &p, placed.s_start + (s0 + ds), x, y);
         self.last.point
     }
 
@@ -237,6 +261,11 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
     fn projection_at(&self, seg: usize, p: &CurvePoint<S>, x: S, y: S) -> Projection<S> {
         let placed = &self.segments[seg];
         let s = placed.s_start + placed.curve.arc_length_to(p.u);
+        self.projection_with_s(seg, p, s, x, y)
+    }
+
+    /// The projection at the curve point `p` of segment `seg`, at path arc length `s` m.
+    fn projection_with_s(&self, seg: usize, p: &CurvePoint<S>, s: S, x: S, y: S) -> Projection<S> {
         let (sin, cos) = p.theta.sin_cos();
         Projection {
             point: path_point(p, s),
