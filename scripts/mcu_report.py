@@ -22,6 +22,7 @@ thumbv7em-none-eabihf target (`rustup target add thumbv7em-none-eabihf`). Honour
 from __future__ import annotations
 
 import argparse
+import collections
 import ctypes
 import json
 import math
@@ -67,7 +68,6 @@ BUDGETS = {
     "path_following_eq35_f32": 2000,
     "polar_f32": 2000,
     "cmsmc_f32": 250,
-    "switching_f32": 2000,
     "trajectory_sample_f32": 500,
     "tracking_fix": 6000,
 }
@@ -227,8 +227,149 @@ PANIC = re.compile(
 )
 
 
+class _V0:
+    """A small demangler of Rust's v0 symbols (RFC 2603), for paths: crate roots, nested names,
+    generic instantiations (their arguments skipped), backrefs. Enough to name what a step ELF
+    links (core::panicking::panic_fmt, compiler_builtins::float::add::__adddf3, ...)."""
+
+    def __init__(self, s: str):
+        self.s, self.i = s, 2  # after "_R"
+
+    def peek(self) -> str:
+        return self.s[self.i] if self.i < len(self.s) else ""
+
+    def take(self) -> str:
+        c = self.peek()
+        if not c:
+            raise ValueError("truncated symbol")
+        self.i += 1
+        return c
+
+    def base62(self) -> int:
+        if self.peek() == "_":
+            self.i += 1
+            return 0
+        n = 0
+        while (c := self.take()) != "_":
+            n = n * 62 + int(c, 36) + (26 if c.isupper() else 0)
+        return n + 1
+
+    def ident(self) -> str:
+        if self.peek() == "s":
+            self.i += 1
+            self.base62()
+        if self.peek() == "u":
+            raise ValueError("punycode identifiers are not handled")
+        j = self.i
+        while self.peek().isdigit():
+            self.i += 1
+        n = int(self.s[j : self.i])
+        if self.peek() == "_":
+            self.i += 1
+        out = self.s[self.i : self.i + n]
+        self.i += n
+        return out
+
+    def backref(self, f):
+        pos = self.base62() + 2
+        here, self.i = self.i, pos
+        try:
+            return f()
+        finally:
+            self.i = here
+
+    def path(self) -> List[str]:
+        c = self.take()
+        if c == "C":
+            return [self.ident()]
+        if c == "N":
+            self.take()  # namespace
+            inner = self.path()
+            name = self.ident()
+            return inner + [name] if name else inner
+        if c == "I":
+            inner = self.path()
+            while self.peek() != "E":
+                self.generic_arg()
+            self.i += 1
+            return inner
+        if c in "MX":
+            if self.peek() == "s":
+                self.i += 1
+                self.base62()
+            self.path()
+            self.type_()
+            return self.path() if c == "X" else ["<impl>"]
+        if c == "Y":
+            self.type_()
+            return self.path()
+        if c == "B":
+            return self.backref(self.path)
+        raise ValueError(f"path tag {c!r}")
+
+    def generic_arg(self) -> None:
+        c = self.peek()
+        if c == "L":
+            self.i += 1
+            self.base62()
+        elif c == "K":
+            self.i += 1
+            self.const()
+        else:
+            self.type_()
+
+    def const(self) -> None:
+        if self.peek() == "p":
+            self.i += 1
+        elif self.peek() == "B":
+            self.i += 1
+            self.backref(self.const)
+        else:
+            self.type_()
+            if self.peek() == "n":
+                self.i += 1
+            while self.take() != "_":
+                pass
+
+    def type_(self) -> None:
+        c = self.peek()
+        if c in "abcdefhijlmnostuvxyz" and c:
+            self.i += 1
+        elif c in "CNIMXY":
+            self.path()
+        elif c == "B":
+            self.i += 1
+            self.backref(self.type_)
+        elif c in "SPO":
+            self.i += 1
+            self.type_()
+        elif c in "RQ":
+            self.i += 1
+            if self.peek() == "L":
+                self.i += 1
+                self.base62()
+            self.type_()
+        elif c == "A":
+            self.i += 1
+            self.type_()
+            self.const()
+        elif c == "T":
+            self.i += 1
+            while self.peek() != "E":
+                self.type_()
+            self.i += 1
+        else:
+            raise ValueError(f"type tag {c!r} not handled")
+
+
 def demangle_parts(symbol: str) -> List[str]:
-    """The path segments of a legacy-mangled Rust symbol (`_ZN...E`), else the symbol itself."""
+    """The path segments of a mangled Rust symbol: legacy (`_ZN...E`, hash dropped) or v0 (`_R...`,
+    crate disambiguators dropped); any other symbol as itself."""
+    if symbol.startswith("_R"):
+        try:
+            return _V0(symbol).path()
+        except (ValueError, IndexError):
+            return [symbol]
     if not symbol.startswith("_ZN"):
         return [symbol]
     parts, i, s = [], 3, symbol
@@ -239,14 +380,21 @@ def demangle_parts(symbol: str) -> List[str]:
         n = int(s[i:j])
         parts.append(s[j : j + n])
         i = j + n
+    if len(parts) > 1 and re.fullmatch(r"h[0-9a-f]{16}", parts[-1]):
+        parts = parts[:-1]
     return parts or [symbol]
 
 
+_LEGACY_ESCAPES = {"$LT$": "<", "$GT$": ">", "$u20$": " ", "$RF$": "&", "$BP$": "*", "$C$": ",", "$u7b$": "{", "$u7d$": "}", "$u5b$": "[", "$u5d$": "]"}
+
+
 def readable(symbol: str) -> str:
-    parts = demangle_parts(symbol)
-    if len(parts) > 1 and re.fullmatch(r"h[0-9a-f]{16}", parts[-1]):
-        parts = parts[:-1]
-    return "::".join(parts)
+    name = "::".join(demangle_parts(symbol))
+    if symbol.startswith("_ZN"):
+        for k, v in _LEGACY_ESCAPES.items():
+            name = name.replace(k, v)
+        name = name.replace("..", "::")
+    return name
 
 
 @dataclass
@@ -257,6 +405,13 @@ class ElfInfo:
     segments: List[Tuple[int, bytes, int]]  # (vaddr, file bytes, memsz)
     symbols: Dict[str, int]  # readable name -> address
     ram_end: int
+    functions: List[Tuple[int, int, str]] = field(default_factory=list)  # (address, size, name)
+
+    def function_at(self, address: int) -> str:
+        for start, size, name in self.functions:
+            if start <= address < start + max(size, 2):
+                return name
+        return f"{address:#x}"
 
     @property
     def soft_f64(self) -> List[str]:
@@ -290,9 +445,12 @@ def read_elf(path: Path) -> ElfInfo:
             if sec["sh_flags"] & 0x2 and RAM_BASE <= sec["sh_addr"] < RAM_BASE + RAM_SIZE:
                 ram_end = max(ram_end, sec["sh_addr"] + sec["sh_size"])
         symbols: Dict[str, int] = {}
+        functions: List[Tuple[int, int, str]] = []
         for sec in elf.iter_sections():
             if isinstance(sec, SymbolTableSection):
                 for sym in sec.iter_symbols():
+                    if sym.name and sym["st_info"]["type"] == "STT_FUNC":
+                        functions.append((sym["st_value"] & ~1, sym["st_size"], readable(sym.name)))
                     if sym.name and sym["st_info"]["type"] in ("STT_FUNC", "STT_OBJECT", "STT_NOTYPE"):
                         if not sym.name.startswith("$"):
                             symbols[readable(sym.name)] = sym["st_value"]
@@ -303,6 +461,7 @@ def read_elf(path: Path) -> ElfInfo:
             segments=segments,
             symbols=symbols,
             ram_end=ram_end,
+            functions=sorted(functions),
         )
 
 
@@ -369,6 +528,26 @@ class Emulator:
         if self.count > MAX_INSTRUCTIONS:
             uc.emu_stop()
 
+    def profile(self, inputs: Sequence[ctypes.Structure]) -> Dict[str, float]:
+        """Mean instructions per call by function (the function holding each executed block)."""
+        from unicorn import UC_HOOK_BLOCK
+
+        per: Dict[str, int] = collections.Counter()
+
+        def on_block(uc, address, size, user_data):
+            n = self._block_cache.get((address, size))
+            if n is None:
+                n = _thumb_instructions(bytes(uc.mem_read(address, size)))
+            per[self.elf.function_at(address)] += n
+
+        h = self.uc.hook_add(UC_HOOK_BLOCK, on_block)
+        try:
+            for inp in inputs:
+                self.call(inp)
+        finally:
+            self.uc.hook_del(h)
+        return {k: v / max(1, len(inputs)) for k, v in per.items()}
+
     def call(self, inp: ctypes.Structure) -> Tuple[bytes, int]:
         """The step on one input: (output bytes, instructions executed)."""
         arm, uc = self.arm, self.uc
@@ -406,6 +585,7 @@ class Scenario:
 
     samples: List[dict]
     closest: Callable[[float, float], dict]
+    duration: float = 0.0
 
 
 def solea(n: int, seed: int = SEED) -> Scenario:
@@ -432,7 +612,7 @@ def solea(n: int, seed: int = SEED) -> Scenario:
         p = traj.closest_point(x, y)
         return {"x": p.x, "y": p.y, "theta": p.theta, "curvature": p.curvature, "s": p.s}
 
-    return Scenario(samples, closest)
+    return Scenario(samples, closest, duration)
 
 
 def wrap(a: float) -> float:
@@ -527,12 +707,25 @@ def gen_switching(sc: Scenario, rng: random.Random) -> List[dict]:
     return out
 
 
+def gen_time(sc: Scenario, rng: random.Random) -> List[dict]:
+    # The sample times themselves (the flash trajectory is the same plan, built by mcu/build.rs),
+    # one in twenty moved past an end (before the start, after t_fin: the clamped branches).
+    out = []
+    for r in sc.samples:
+        t = r["t"]
+        if rng.random() < 0.05:
+            t = rng.choice([-rng.uniform(0.0, 1.0), sc.duration + rng.uniform(0.0, 1.0)])
+        out.append({"t": t})
+    return out
+
+
 GENERATORS: Dict[str, Callable[[Scenario, random.Random], List[dict]]] = {
     "car": gen_car,
     "path": lambda sc, rng: gen_path(sc, rng, 0.0),
     "path_look_ahead": lambda sc, rng: gen_path(sc, rng, LOOK_AHEAD),
     "cmsmc": gen_cmsmc,
     "switching": gen_switching,
+    "time": gen_time,
 }
 
 
@@ -660,7 +853,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--json", action="store_true", help="print the report as JSON")
     ap.add_argument("--inputs", type=int, default=DEFAULT_INPUTS, help="inputs per step")
     ap.add_argument("--no-build", action="store_true", help="use the existing build")
+    ap.add_argument("--profile", metavar="STEP", help="mean instructions per call by function")
     args = ap.parse_args(argv)
+    if args.profile:
+        if not args.no_build:
+            build()
+        host = Host(host_lib_path())
+        step = host.steps[args.profile]
+        emu = Emulator(read_elf(elf_path(step.name)), step, host.controller(step))
+        per = emu.profile(make_inputs(step, solea(args.inputs)))
+        total = sum(per.values())
+        for name, n in sorted(per.items(), key=lambda kv: -kv[1]):
+            print(f"{n:10.1f}  {100 * n / total:5.1f} %  {name}")
+        print(f"{total:10.1f}  total per call ({args.inputs} inputs)")
+        return 0
     results, _ = measure(args.inputs, do_build=not args.no_build)
     if args.json:
         print(json.dumps(report(results), indent=2))

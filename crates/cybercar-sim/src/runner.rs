@@ -522,6 +522,8 @@ impl CarStep<'_, '_> {
                 } else if let Some(rt) = self.rear.as_deref_mut() {
                     let pr = rt.update(pose.x, pose.y);
                     ye_rear = Some(rt.last().offset);
+                    // The car's heading against the path tangent at the rear axle's own
+                    // closest point (Table 4 F's angle at the car).
                     the_rear = Some(wrap_angle(pose.theta - pr.pose.theta));
                 }
                 (None, off, the)
