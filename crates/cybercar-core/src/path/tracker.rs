@@ -183,10 +183,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         let placed = &self.segments[seg];
         let c = &placed.curve;
         let (u0, s0) = (self.last.u, self.last.point.s - placed.s_start);
-        let (mid, half) = (
-            (u0 + u) * S::from_f64(0.5),
-            (u - u0) * S::from_f64(0.5),
-        );
+        let (mid, half) = ((u0 + u) * S::from_f64(0.5), (u - u0) * S::from_f64(0.5));
         let node = half * S::from_f64(0.774_596_669_241_483_4); // sqrt(3/5)
         let ds = half
             * (S::from_f64(5.0 / 9.0) * (c.speed(mid - node) + c.speed(mid + node))
