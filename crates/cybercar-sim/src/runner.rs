@@ -11,6 +11,7 @@
 
 use cybercar_core::control::{control_point, relative_pose_rotated};
 use cybercar_core::path::ClosestPointTracker;
+use cybercar_core::trajectory::TrajectoryCursor;
 use cybercar_core::{wrap_angle, Pose};
 
 use crate::error::SimError;
@@ -175,6 +176,8 @@ enum Rig<'p> {
 pub struct Simulation<'p> {
     sc: Scenario,
     plan: Option<&'p Plan>,
+    /// The monotone-time sampling cursor on the plan (the loop's time only increases).
+    cursor: Option<TrajectoryCursor<'p, f64>>,
     rig: Rig<'p>,
     io: LoopIo,
     k: u64,
@@ -340,6 +343,7 @@ impl<'p> Simulation<'p> {
         Ok(Simulation {
             sc,
             plan,
+            cursor: plan.map(|p| p.trajectory().cursor()),
             rig,
             io: LoopIo {
                 noise,
@@ -390,7 +394,7 @@ impl<'p> Simulation<'p> {
                 tracker,
                 rear,
                 look_ahead,
-            } => match self.plan {
+            } => match self.cursor.as_mut() {
                 Some(plan) => {
                     let mut car = CarStep {
                         plant,
@@ -416,7 +420,14 @@ impl<'p> Simulation<'p> {
                     next_load,
                     last_speed,
                 };
-                agv.step(self.plan, &self.sc, t, self.k == 0, log_now, &mut self.io);
+                agv.step(
+                    self.cursor.as_mut(),
+                    &self.sc,
+                    t,
+                    self.k == 0,
+                    log_now,
+                    &mut self.io,
+                );
                 true
             }
         };
@@ -469,7 +480,13 @@ struct CarStep<'a, 'p> {
 impl CarStep<'_, '_> {
     /// Reference, law, noise, plant, metrics and log of one control period at `t` s.
     #[inline]
-    fn step(&mut self, plan: &Plan, t: f64, log_now: bool, io: &mut LoopIo) {
+    fn step(
+        &mut self,
+        plan: &mut TrajectoryCursor<'_, f64>,
+        t: f64,
+        log_now: bool,
+        io: &mut LoopIo,
+    ) {
         let plant = &mut *self.plant;
         let r = plan.sample(t);
         let pose = plant.pose();
@@ -496,17 +513,29 @@ impl CarStep<'_, '_> {
         let (mut ye_rear, mut the_rear) = (None, None);
         let (xe, ye, the) = match self.tracker.as_deref_mut() {
             Some(tr) => {
-                let cp = control_point(&pose, self.look_ahead);
-                let p = tr.update(cp.x, cp.y);
+                // No sin/cos for a control point that is the rear axle (x + 0 cos = x).
+                let p = if self.look_ahead == 0.0 {
+                    tr.update(pose.x, pose.y)
+                } else {
+                    let cp = control_point(&pose, self.look_ahead);
+                    tr.update(cp.x, cp.y)
+                };
                 let off = tr.last().offset;
-                if let Some(rt) = self.rear.as_deref_mut() {
+                let the = wrap_angle(pose.theta - p.pose.theta);
+                if self.look_ahead == 0.0 {
+                    // Without look-ahead the control point is the rear axle: the rear tracker
+                    // would repeat this one's search (same start, same queries), so reuse it.
+                    if self.rear.is_some() {
+                        (ye_rear, the_rear) = (Some(off), Some(the));
+                    }
+                } else if let Some(rt) = self.rear.as_deref_mut() {
                     let pr = rt.update(pose.x, pose.y);
                     ye_rear = Some(rt.last().offset);
                     // The car's heading against the path tangent at the rear axle's own
                     // closest point (Table 4 F's angle at the car).
                     the_rear = Some(wrap_angle(pose.theta - pr.pose.theta));
                 }
-                (None, off, wrap_angle(pose.theta - p.pose.theta))
+                (None, off, the)
             }
             None => {
                 let e = metric_error(&r.pose, &pose);
@@ -574,7 +603,7 @@ impl AgvStep<'_> {
     #[inline]
     fn step(
         &mut self,
-        plan: Option<&Plan>,
+        plan: Option<&mut TrajectoryCursor<'_, f64>>,
         sc: &Scenario,
         t: f64,
         first: bool,
