@@ -360,7 +360,8 @@ pub struct CompareRow {
 pub fn run_metrics(sc: &Scenario, seed: u64) -> Result<Metrics, SimError> {
     let mut sc = sc.clone();
     sc.seed = seed;
-    sc.log_decimation = usize::MAX / 2;
+    // The largest decimation the ranges allow: metrics use every step, the log keeps almost nothing.
+    sc.log_decimation = crate::ranges::range("log_decimation").hi as usize;
     let mut m = crate::runner::run(&sc)?.metrics;
     for v in m.values_mut() {
         if v.is_some_and(|x| !x.is_finite()) {
