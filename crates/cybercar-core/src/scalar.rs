@@ -499,7 +499,7 @@ impl Real for Fix {
     }
     #[inline]
     fn atan(self) -> Self {
-        Fix::from_bits(math::cordic::atan2(self.to_bits(), math::cordic::ONE))
+        Fix::from_bits(math::cordic::atan(self.to_bits()))
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
