@@ -197,6 +197,13 @@ fn atan_ratio(n: f32, d: f32) -> (f32, f32) {
     } else {
         (small, large)
     };
+    atan_normal(small, large, swapped)
+}
+
+/// [`atan_ratio`] once the operands are ordered (`small <= large`, `swapped` if they were not)
+/// and `large` is in [1e-30, 1e30] (no scaling needed).
+#[inline]
+fn atan_normal(small: f32, large: f32, swapped: bool) -> (f32, f32) {
     // Octant split: above tan(pi/8), atan t = pi/4 + atan((t - 1) / (t + 1)), written on the
     // operands so there is still a single division.
     let (u, base_hi, base_lo) = if small > TAN_PI_8 * large {
@@ -217,17 +224,21 @@ fn atan_ratio(n: f32, d: f32) -> (f32, f32) {
 /// Arc tangent, in [-pi/2, pi/2]; atan(+-inf) = +-pi/2, NaN gives NaN.
 #[inline]
 pub fn atan(x: f32) -> f32 {
-    if x.is_nan() {
-        return x;
-    }
     let a = x.abs();
-    let r = if a == f32::INFINITY {
-        PIO2_HI
+    // One test on the common path: NaN and the infinities fail it.
+    if !(a < f32::INFINITY) {
+        return if x.is_nan() { x } else { PIO2_HI.copysign(x) };
+    }
+    // atan_ratio(a, 1) without its range scaling where it would not scale (1 is one operand,
+    // the other at most 1e30): the same operations, so the same result.
+    let (hi, lo) = if a <= 1.0 {
+        atan_normal(a, 1.0, false)
+    } else if a <= 1.0e30 {
+        atan_normal(1.0, a, true)
     } else {
-        let (hi, lo) = atan_ratio(a, 1.0);
-        hi + lo
+        atan_ratio(a, 1.0)
     };
-    r.copysign(x)
+    (hi + lo).copysign(x)
 }
 
 /// Four-quadrant arc tangent of y / x, in (-pi, pi]; atan2(0, 0) = 0 (either sign), y = -0 counts
@@ -235,18 +246,18 @@ pub fn atan(x: f32) -> f32 {
 /// infinities give the diagonal's angle.
 #[inline]
 pub fn atan2(y: f32, x: f32) -> f32 {
-    if y.is_nan() || x.is_nan() {
-        return f32::NAN;
-    }
     let mut ay = y.abs();
     let mut ax = x.abs();
-    if ay == 0.0 && ax == 0.0 {
-        return 0.0;
-    }
-    if ay == f32::INFINITY || ax == f32::INFINITY {
+    // One test on the common path (finite operands); NaN and the infinities fail it.
+    if !(ay < f32::INFINITY && ax < f32::INFINITY) {
+        if y.is_nan() || x.is_nan() {
+            return f32::NAN;
+        }
         // Only the infinite ones matter: (inf, 3) is the axis, (inf, inf) the diagonal.
         ay = if ay == f32::INFINITY { 1.0 } else { 0.0 };
         ax = if ax == f32::INFINITY { 1.0 } else { 0.0 };
+    } else if ay == 0.0 && ax == 0.0 {
+        return 0.0;
     }
     let (hi, lo) = atan_ratio(ay, ax);
     // Quadrant: x < 0 mirrors about pi/2 (pi - a, constants first), then y's sign.
