@@ -69,6 +69,38 @@ def test_the_inputs_cover_the_trajectory(measured):
     assert max(speeds) > 1.0  # m/s: the Solea trajectory cruises near 1.2-1.5 m/s
 
 
+BASELINES = ["pure_pursuit_f32", "stanley_f32", "kanayama_f32", "lqr_f32"]
+FLAG_LIMITED = 2  # mcu/src/lib.rs
+
+
+def test_baselines_are_listed_with_budgets():
+    # Issue 11: the thumbv7em build includes the baselines and the MCU table lists them.
+    for name in BASELINES:
+        assert name in mcu.REQUIRED_STEPS, name
+        assert mcu.BUDGETS.get(name) == 1000, name
+        assert (ROOT / "mcu" / "src" / "bin" / f"{name}.rs").exists(), name
+
+
+def test_baseline_inputs_are_what_the_laws_expect(measured):
+    # The generator's situations are the ones the baselines run in: the car a few cm off the
+    # path (cross-track errors below 0.2 m: 3 sigma of the 3 cm perturbation, plus the foot's
+    # offset), pure pursuit's goal about its look-ahead away (the chord within 0.2 m of
+    # l_d = 0.2 v + 0.5, the tangent-projected goal and the car's offset), the LQR gains
+    # scheduled (several speeds, several gains), and no command limit on most inputs.
+    pp = _result(measured, "pure_pursuit_f32").host
+    for o in pp:
+        assert abs(o["chord"] - o["look_ahead"]) < 0.2, o
+    st = _result(measured, "stanley_f32").host
+    assert max(abs(o["cross_track_error"]) for o in st) < 0.2
+    lq = _result(measured, "lqr_f32")
+    assert max(abs(o["lateral_error"]) for o in lq.host) < 0.2
+    assert len({round(o["k_lateral"], 4) for o in lq.host}) > 10
+    for name in BASELINES:
+        r = _result(measured, name)
+        limited = sum(1 for f in r.flags_host if f & FLAG_LIMITED)
+        assert limited < len(r.flags_host) // 10, f"{name}: {limited} limited commands"
+
+
 @pytest.mark.parametrize("name", sorted(set(mcu.REQUIRED_STEPS) | set(mcu.BUDGETS)))
 def test_target_outputs_equal_host(measured, name):
     r = _result(measured, name)

@@ -9,6 +9,8 @@ linked into the ELF. The same inputs go through the host build (ctypes) for the 
 
     python3 scripts/mcu_report.py            # aligned table, with us at 168 MHz
     python3 scripts/mcu_report.py --json     # {"steps": {"tracking_f32": {...}, ...}}
+    python3 scripts/mcu_report.py --steps tracking_fix,lqr_f32   # build and measure only these
+    python3 scripts/mcu_report.py --profile tracking_fix         # instructions by function
 
 Inputs: the Solea trajectory planned by the `cybercar` Python package (scripts/test-all.sh installs it
 in .venv), sampled along its duration; poses perturbed by a few cm and a few mrad, speeds around the
@@ -70,6 +72,16 @@ BUDGETS = {
     "cmsmc_f32": 250,
     "trajectory_sample_f32": 500,
     "tracking_fix": 6000,
+    # The baselines (issue 11): each is one lateral law on a closest path point (or on the
+    # reference pose) plus the longitudinal law: the same class of work as path following but
+    # without sliding surfaces or reaching laws (at most two sin_cos, two atan, one sqrt, a few
+    # divisions), so half of path following's 2,000: 6 us at 168 MHz, 0.6 % of the 1 kHz loop.
+    # Measured 330-520, so a regression of the size of one more sin_cos and atan per step, or a
+    # soft-float routine on the path, fails it.
+    "pure_pursuit_f32": 1000,
+    "stanley_f32": 1000,
+    "kanayama_f32": 1000,
+    "lqr_f32": 1000,
 }
 TEXT_LIMITS = {"tracking_f32": 6 * 1024}
 # The keys the JSON must carry (the issue's list); a step not built yet is reported as missing.
@@ -82,6 +94,11 @@ REQUIRED_STEPS = [
     "cmsmc_f32",
     "switching_f32",
     "trajectory_sample_f32",
+    # Issue 11: "The thumbv7em build includes the baselines; they are in the MCU step table".
+    "pure_pursuit_f32",
+    "stanley_f32",
+    "kanayama_f32",
+    "lqr_f32",
 ]
 
 
@@ -116,10 +133,12 @@ def target_dir() -> Path:
     return Path(json.loads(out.stdout)["target_directory"])
 
 
-def build() -> None:
-    """The host cdylib and every step ELF, release profile (mcu/Cargo.toml sets LTO etc.)."""
+def build(only: Optional[Iterable[str]] = None) -> None:
+    """The host cdylib and every step ELF (or only the named ones), release profile
+    (mcu/Cargo.toml sets LTO etc.)."""
     _cargo(["build", "--release", "--locked", "-p", "cybercar-mcu-host"])
-    _cargo(["build", "--release", "--locked", "--target", TARGET, "-p", "cybercar-mcu", "--bins"])
+    bins = ["--bins"] if only is None else [a for n in only for a in ("--bin", n)]
+    _cargo(["build", "--release", "--locked", "--target", TARGET, "-p", "cybercar-mcu", *bins])
 
 
 def host_lib_path() -> Path:
@@ -707,6 +726,32 @@ def gen_switching(sc: Scenario, rng: random.Random) -> List[dict]:
     return out
 
 
+# Pure pursuit's default look-ahead l_d = k v + l_min (PurePursuitConfig::default).
+PP_GAIN, PP_MIN = 0.2, 0.5  # s, m
+
+
+def gen_baseline(sc: Scenario, rng: random.Random) -> List[dict]:
+    """The baselines' inputs: the car near the reference (as for tracking), the path point closest
+    to its rear axle (the foot: pure pursuit, Stanley with rear_axle_path, LQR) and pure
+    pursuit's goal, l_d ahead along the path: taken as the path point closest to the point l_d
+    ahead of the foot along its tangent (within l_d^2 kappa / 2 of the arc-length goal, a few mm
+    on Solea's curvatures; the step's work does not depend on it)."""
+    out = []
+    for r in sc.samples:
+        m = car_state(r, rng)
+        foot = sc.closest(m["x"], m["y"])
+        l_d = PP_GAIN * max(m["speed"], 0.0) + PP_MIN
+        goal = sc.closest(
+            foot["x"] + l_d * math.cos(foot["theta"]), foot["y"] + l_d * math.sin(foot["theta"])
+        )
+        v = {f"ref_{k}": val for k, val in r.items()}
+        v.update({f"foot_{k}": val for k, val in foot.items()})
+        v.update({f"goal_{k}": val for k, val in goal.items()})
+        v.update(m)
+        out.append(v)
+    return out
+
+
 def gen_time(sc: Scenario, rng: random.Random) -> List[dict]:
     # The sample times themselves (the flash trajectory is the same plan, built by mcu/build.rs),
     # one in twenty moved past an end (before the start, after t_fin: the clamped branches).
@@ -726,6 +771,7 @@ GENERATORS: Dict[str, Callable[[Scenario, random.Random], List[dict]]] = {
     "cmsmc": gen_cmsmc,
     "switching": gen_switching,
     "time": gen_time,
+    "baseline": gen_baseline,
 }
 
 
@@ -802,7 +848,7 @@ def measure(
     n_inputs: int = DEFAULT_INPUTS, do_build: bool = True, only: Optional[Iterable[str]] = None
 ) -> Tuple[Dict[str, StepResult], Host]:
     if do_build:
-        build()
+        build(only)
     host = Host(host_lib_path())
     sc = solea(n_inputs)
     wanted = set(only) if only is not None else None
@@ -854,10 +900,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--inputs", type=int, default=DEFAULT_INPUTS, help="inputs per step")
     ap.add_argument("--no-build", action="store_true", help="use the existing build")
     ap.add_argument("--profile", metavar="STEP", help="mean instructions per call by function")
+    ap.add_argument(
+        "--steps", metavar="NAME,...", help="build and measure only these steps (default: all)"
+    )
     args = ap.parse_args(argv)
+    only = [n for n in args.steps.split(",") if n] if args.steps else None
     if args.profile:
         if not args.no_build:
-            build()
+            build([args.profile])
         host = Host(host_lib_path())
         step = host.steps[args.profile]
         emu = Emulator(read_elf(elf_path(step.name)), step, host.controller(step))
@@ -867,7 +917,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"{n:10.1f}  {100 * n / total:5.1f} %  {name}")
         print(f"{total:10.1f}  total per call ({args.inputs} inputs)")
         return 0
-    results, _ = measure(args.inputs, do_build=not args.no_build)
+    results, _ = measure(args.inputs, do_build=not args.no_build, only=only)
     if args.json:
         print(json.dumps(report(results), indent=2))
     else:

@@ -9,9 +9,10 @@ use crate::configs;
 use crate::wire::Wire;
 use crate::{FLAG_GUARDED, FLAG_LIMITED};
 use cybercar_core::control::{
-    Cmsmc, CmsmcInput, CmsmcOutput, CmsmcState, ConfigError, PathFollowingInput, PathFollowingSmc,
-    PathFollowingState, PolarSmc, PolarState, SwitchingSmc, SwitchingSmcInput, TrackingInput,
-    TrackingSmc, TrackingState,
+    Cmsmc, CmsmcInput, CmsmcOutput, CmsmcState, ConfigError, Kanayama, KanayamaInput,
+    LongitudinalOutput, Lqr, LqrInput, PathFollowingInput, PathFollowingSmc, PathFollowingState,
+    PolarSmc, PolarState, PurePursuit, PurePursuitInput, Stanley, StanleyInput, SwitchingSmc,
+    SwitchingSmcInput, TrackingInput, TrackingSmc, TrackingState,
 };
 use cybercar_core::{Fix, PathPoint, Pose, RefSample};
 
@@ -130,6 +131,54 @@ wire_struct!(
     /// `RefSample`, field by field (units there).
     SampleOut {
         t, s, x, y, theta, v, w, curvature, accel_long, accel_lat, w_dot, steering,
+    } + flags
+);
+
+wire_struct!(
+    /// The baselines (pure pursuit, Stanley, Kanayama, LQR): the reference sample (`ref_*`, as
+    /// `RefSample`; the longitudinal law and Kanayama read it), the path point closest to the rear
+    /// axle (`foot_*`, as `PathPoint`), pure pursuit's goal point (`goal_*`), and the measured
+    /// pose (m, m, rad), speed (m/s) and steering angle (rad).
+    BaselineIn {
+        ref_t, ref_s, ref_x, ref_y, ref_theta, ref_v, ref_w, ref_curvature, ref_accel_long,
+        ref_accel_lat, ref_w_dot, ref_steering, foot_x, foot_y, foot_theta, foot_curvature,
+        foot_s, goal_x, goal_y, goal_theta, goal_curvature, goal_s, x, y, theta, speed,
+        steering,
+    }
+);
+
+wire_struct!(
+    /// `PurePursuitOutput`, term by term (units there), with its `LongitudinalOutput`
+    /// (`long_*`).
+    PurePursuitOut {
+        look_ahead, goal_extension, chord, sin_alpha, curvature, steering, long_along_error,
+        long_speed_error, long_speed_feedforward, long_speed_feedback, long_speed,
+    } + flags
+);
+
+wire_struct!(
+    /// `StanleyOutput`, term by term (units there), with its `LongitudinalOutput` (`long_*`).
+    StanleyOut {
+        cross_track_error, heading_term, cross_track_term, yaw_damping_term, steering,
+        long_along_error, long_speed_error, long_speed_feedforward, long_speed_feedback,
+        long_speed,
+    } + flags
+);
+
+wire_struct!(
+    /// `KanayamaOutput`, term by term (units there).
+    KanayamaOut {
+        x_error, y_error, theta_error, speed_law, turn_rate, steering_feedforward, law_weight,
+        steering, speed,
+    } + flags
+);
+
+wire_struct!(
+    /// `LqrOutput`, term by term (units there), with its `LongitudinalOutput` (`long_*`).
+    LqrOut {
+        lateral_error, heading_error, k_lateral, k_heading, steering_feedforward,
+        steering_feedback, steering, long_along_error, long_speed_error, long_speed_feedforward,
+        long_speed_feedback, long_speed,
     } + flags
 );
 
@@ -387,6 +436,167 @@ pub fn switching<S: Wire>(
     *o = cmsmc_out::<S>(&smc.step(&input));
 }
 
+/// The baselines' inputs: (reference, foot point, goal point, pose, speed, steering).
+#[inline(always)]
+fn baseline_input<S: Wire>(
+    i: &BaselineIn<S::W>,
+) -> (RefSample<S>, PathPoint<S>, PathPoint<S>, Pose<S>, S, S) {
+    let w = S::from_wire;
+    let point = |x, y, theta, curvature, s| PathPoint {
+        pose: Pose::new(w(x), w(y), w(theta)),
+        curvature: w(curvature),
+        s: w(s),
+    };
+    (
+        RefSample {
+            t: w(i.ref_t),
+            s: w(i.ref_s),
+            pose: Pose::new(w(i.ref_x), w(i.ref_y), w(i.ref_theta)),
+            v: w(i.ref_v),
+            w: w(i.ref_w),
+            curvature: w(i.ref_curvature),
+            accel_long: w(i.ref_accel_long),
+            accel_lat: w(i.ref_accel_lat),
+            w_dot: w(i.ref_w_dot),
+            steering: w(i.ref_steering),
+        },
+        point(i.foot_x, i.foot_y, i.foot_theta, i.foot_curvature, i.foot_s),
+        point(i.goal_x, i.goal_y, i.goal_theta, i.goal_curvature, i.goal_s),
+        Pose::new(w(i.x), w(i.y), w(i.theta)),
+        w(i.speed),
+        w(i.steering),
+    )
+}
+
+/// A `LongitudinalOutput` as the `long_*` wire fields (along, speed error, feed-forward,
+/// feedback, speed).
+#[inline(always)]
+fn longitudinal_wire<S: Wire>(l: &LongitudinalOutput<S>) -> [S::W; 5] {
+    let t = S::to_wire;
+    [
+        t(l.along_error),
+        t(l.speed_error),
+        t(l.speed_feedforward),
+        t(l.speed_feedback),
+        t(l.speed),
+    ]
+}
+
+/// `PurePursuit<S>::step` with the default tuning.
+#[inline(always)]
+pub fn pure_pursuit<S: Wire>(
+    law: &mut PurePursuit<S>,
+    i: &BaselineIn<S::W>,
+    o: &mut PurePursuitOut<S::W>,
+) {
+    let (reference, foot, goal, pose, speed, _) = baseline_input::<S>(i);
+    let r = law.step(&PurePursuitInput {
+        reference,
+        foot,
+        goal,
+        pose,
+        speed,
+    });
+    let t = S::to_wire;
+    let [a, b, c, d, e] = longitudinal_wire(&r.longitudinal);
+    *o = PurePursuitOut {
+        look_ahead: t(r.look_ahead),
+        goal_extension: t(r.goal_extension),
+        chord: t(r.chord),
+        sin_alpha: t(r.sin_alpha),
+        curvature: t(r.curvature),
+        steering: t(r.steering),
+        long_along_error: a,
+        long_speed_error: b,
+        long_speed_feedforward: c,
+        long_speed_feedback: d,
+        long_speed: e,
+        flags: flags(r.guarded, r.limited),
+    };
+}
+
+/// `Stanley<S>::step` with the default tuning (the path is the rear axle's: `foot` is the point).
+#[inline(always)]
+pub fn stanley<S: Wire>(law: &mut Stanley<S>, i: &BaselineIn<S::W>, o: &mut StanleyOut<S::W>) {
+    let (reference, foot, _, pose, speed, steering) = baseline_input::<S>(i);
+    let r = law.step(&StanleyInput {
+        reference,
+        point: foot,
+        pose,
+        speed,
+        steering,
+    });
+    let t = S::to_wire;
+    let [a, b, c, d, e] = longitudinal_wire(&r.longitudinal);
+    *o = StanleyOut {
+        cross_track_error: t(r.cross_track_error),
+        heading_term: t(r.heading_term),
+        cross_track_term: t(r.cross_track_term),
+        yaw_damping_term: t(r.yaw_damping_term),
+        steering: t(r.steering),
+        long_along_error: a,
+        long_speed_error: b,
+        long_speed_feedforward: c,
+        long_speed_feedback: d,
+        long_speed: e,
+        flags: flags(false, r.limited),
+    };
+}
+
+/// `Kanayama<S>::step` with the default tuning.
+#[inline(always)]
+pub fn kanayama<S: Wire>(law: &mut Kanayama<S>, i: &BaselineIn<S::W>, o: &mut KanayamaOut<S::W>) {
+    let (reference, _, _, pose, speed, _) = baseline_input::<S>(i);
+    let r = law.step(&KanayamaInput {
+        reference,
+        pose,
+        speed,
+    });
+    let t = S::to_wire;
+    *o = KanayamaOut {
+        x_error: t(r.x_error),
+        y_error: t(r.y_error),
+        theta_error: t(r.theta_error),
+        speed_law: t(r.speed_law),
+        turn_rate: t(r.turn_rate),
+        steering_feedforward: t(r.steering_feedforward),
+        law_weight: t(r.law_weight),
+        steering: t(r.steering),
+        speed: t(r.speed),
+        flags: flags(false, r.limited),
+    };
+}
+
+/// `Lqr<S>::step` with the default tuning (gains scheduled on speed from the host's Riccati
+/// solutions).
+#[inline(always)]
+pub fn lqr<S: Wire>(law: &mut Lqr<S>, i: &BaselineIn<S::W>, o: &mut LqrOut<S::W>) {
+    let (reference, foot, _, pose, speed, _) = baseline_input::<S>(i);
+    let r = law.step(&LqrInput {
+        reference,
+        foot,
+        pose,
+        speed,
+    });
+    let t = S::to_wire;
+    let [a, b, c, d, e] = longitudinal_wire(&r.longitudinal);
+    *o = LqrOut {
+        lateral_error: t(r.lateral_error),
+        heading_error: t(r.heading_error),
+        k_lateral: t(r.k_lateral),
+        k_heading: t(r.k_heading),
+        steering_feedforward: t(r.steering_feedforward),
+        steering_feedback: t(r.steering_feedback),
+        steering: t(r.steering),
+        long_along_error: a,
+        long_speed_error: b,
+        long_speed_feedforward: c,
+        long_speed_feedback: d,
+        long_speed: e,
+        flags: flags(false, r.limited),
+    };
+}
+
 /// A step module: its controller type `Ctrl`, `In`, `Out`, `init` (host side: builds the
 /// controller from its f64 configuration) and `run`, and its [`StepInfo`].
 macro_rules! step {
@@ -454,6 +664,19 @@ step!(/// `SwitchingSmc<f32, 2, 3>`.
     switching_f32, f32, "switching", SwitchingSmc<f32, 2, 3> = <SwitchingSmc<f32, 2, 3>>::new(&configs::agv()),
     SwitchingIn, CmsmcOut, switching);
 
+step!(/// `PurePursuit<f32>` (baseline).
+    pure_pursuit_f32, f32, "baseline", PurePursuit<f32> = <PurePursuit<f32>>::new(&configs::pure_pursuit()),
+    BaselineIn, PurePursuitOut, pure_pursuit);
+step!(/// `Stanley<f32>` (baseline).
+    stanley_f32, f32, "baseline", Stanley<f32> = <Stanley<f32>>::new(&configs::stanley()),
+    BaselineIn, StanleyOut, stanley);
+step!(/// `Kanayama<f32>` (baseline).
+    kanayama_f32, f32, "baseline", Kanayama<f32> = <Kanayama<f32>>::new(&configs::kanayama()),
+    BaselineIn, KanayamaOut, kanayama);
+step!(/// `Lqr<f32>` (baseline).
+    lqr_f32, f32, "baseline", Lqr<f32> = <Lqr<f32>>::new(&configs::lqr()),
+    BaselineIn, LqrOut, lqr);
+
 step!(/// `TrajectoryRef<f32>::sample` of the Solea trajectory in flash (the no-alloc form).
     trajectory_sample_f32, f32, "time", NoCtrl = Ok(NoCtrl::default()),
     SampleIn, SampleOut, trajectory_sample);
@@ -471,6 +694,10 @@ pub const STEPS: &[StepInfo] = &[
     cmsmc_f32::INFO,
     cmsmc_fix::INFO,
     switching_f32::INFO,
+    pure_pursuit_f32::INFO,
+    stanley_f32::INFO,
+    kanayama_f32::INFO,
+    lqr_f32::INFO,
     trajectory_sample_f32::INFO,
 ];
 
@@ -556,6 +783,91 @@ mod tests {
                 "t = {t}"
             );
         }
+    }
+
+    #[test]
+    fn baseline_steps_match_the_core_laws() {
+        // A car 3 cm off a gently curving path at 1.2 m/s: each harness step gives its core
+        // law's output exactly (same scalar, same input, default tuning).
+        let i = BaselineIn::<f32> {
+            ref_t: 12.0,
+            ref_s: 10.0,
+            ref_x: 20.0,
+            ref_y: 7.5,
+            ref_theta: 0.3,
+            ref_v: 1.2,
+            ref_w: 0.12,
+            ref_curvature: 0.1,
+            ref_accel_long: 0.1,
+            ref_accel_lat: 0.144,
+            ref_w_dot: 0.01,
+            ref_steering: 0.197,
+            foot_x: 19.98,
+            foot_y: 7.50,
+            foot_theta: 0.305,
+            foot_curvature: 0.1,
+            foot_s: 9.97,
+            goal_x: 20.73,
+            goal_y: 7.74,
+            goal_theta: 0.38,
+            goal_curvature: 0.1,
+            goal_s: 10.71,
+            x: 19.97,
+            y: 7.53,
+            theta: 0.31,
+            speed: 1.19,
+            steering: 0.2,
+        };
+        let (reference, foot, goal, pose, speed, steering) = baseline_input::<f32>(&i);
+
+        let mut out = pure_pursuit_f32::Out::default();
+        pure_pursuit_f32::run(&mut pure_pursuit_f32::init().expect("default"), &i, &mut out);
+        let core = pure_pursuit_f32::init().expect("default").step(&PurePursuitInput {
+            reference,
+            foot,
+            goal,
+            pose,
+            speed,
+        });
+        assert_eq!((out.steering, out.chord), (core.steering, core.chord));
+        assert_eq!(out.long_speed, core.longitudinal.speed);
+
+        let mut out = stanley_f32::Out::default();
+        stanley_f32::run(&mut stanley_f32::init().expect("default"), &i, &mut out);
+        let core = stanley_f32::init().expect("default").step(&StanleyInput {
+            reference,
+            point: foot,
+            pose,
+            speed,
+            steering,
+        });
+        assert_eq!(
+            (out.steering, out.cross_track_error),
+            (core.steering, core.cross_track_error)
+        );
+
+        let mut out = kanayama_f32::Out::default();
+        kanayama_f32::run(&mut kanayama_f32::init().expect("default"), &i, &mut out);
+        let core = kanayama_f32::init().expect("default").step(&KanayamaInput {
+            reference,
+            pose,
+            speed,
+        });
+        assert_eq!((out.steering, out.speed), (core.steering, core.speed));
+
+        let mut out = lqr_f32::Out::default();
+        lqr_f32::run(&mut lqr_f32::init().expect("default"), &i, &mut out);
+        let core = lqr_f32::init().expect("default").step(&LqrInput {
+            reference,
+            foot,
+            pose,
+            speed,
+        });
+        assert_eq!((out.steering, out.k_lateral), (core.steering, core.k_lateral));
+        assert_eq!(out.long_along_error, core.longitudinal.along_error);
+        // The situation is an ordinary one: no limit binds, the commands are small.
+        assert_eq!(out.flags, 0);
+        assert!(out.steering.abs() < 0.5, "{}", out.steering);
     }
 
     #[test]

@@ -25,6 +25,10 @@ export_all!(
     cmsmc_f32,
     cmsmc_fix,
     switching_f32,
+    pure_pursuit_f32,
+    stanley_f32,
+    kanayama_f32,
+    lqr_f32,
     trajectory_sample_f32,
 );
 
