@@ -7,6 +7,7 @@ use core::fmt;
 /// Why a waypoint set cannot be planned, or a configuration is invalid. Every waypoint variant
 /// names the waypoint or segment (0-based; segment k joins waypoints k and k + 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum PlanError {
     /// Fewer than two waypoints were given.
     TooFewWaypoints {

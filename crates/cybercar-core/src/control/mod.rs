@@ -3,6 +3,8 @@
 //! - [`tracking`]: trajectory tracking for the car (Solea & Nunes Sec. 3.1, Eq. 19-28).
 //! - [`path_following`]: path following with and without look-ahead (Sec. 3.2, Eq. 29-35).
 //! - [`cmsmc`]: Soysal's continuous-mode SMC (Eq. 29), N channels, and the switching law of Eq. 21-22.
+//! - [`cascade`]: the outer loop of a tracking cascade for a differential drive (tracking SMC on a
+//!   virtual car, its commands as speed, turn-rate and direction references of an inner loop).
 //! - [`polar`]: the polar-coordinate SMC after Yang & Kim (1999), the Table 4 G baseline.
 //!
 //! The baselines the sliding-mode laws are compared with: [`pure_pursuit`], [`stanley`],
@@ -18,6 +20,7 @@
 //!
 //! [`Real`]: crate::Real
 
+pub mod cascade;
 pub mod cmsmc;
 pub mod config;
 pub mod errors;
@@ -32,11 +35,17 @@ pub mod stanley;
 pub mod switching;
 pub mod tracking;
 
+pub use cascade::{
+    CascadeOuter, CascadeOuterConfig, CascadeOuterInput, CascadeOuterOutput, CascadeOuterState,
+    ScalarTrig, SteeringTrig,
+};
 pub use cmsmc::{
     Cmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput, CmsmcState, SwitchingSmc, SwitchingSmcInput,
 };
 pub use config::{CarLimits, ConfigError};
-pub use errors::{control_point, PathError, TrackingError};
+pub use errors::{
+    control_point, relative_pose, relative_pose_rotated, PathDeviation, TrackingDeviation,
+};
 pub use kanayama::{Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput};
 pub use longitudinal::{
     LongitudinalConfig, LongitudinalInput, LongitudinalLaw, LongitudinalOutput,
