@@ -80,7 +80,10 @@ mod tests {
         assert_eq!(polar().validate(), Ok(()));
         assert_eq!(pure_pursuit().validate(), Ok(()));
         assert_eq!(stanley().validate(), Ok(()));
-        assert!(stanley().rear_axle_path, "the harness feeds Stanley the rear axle's foot point");
+        assert!(
+            stanley().rear_axle_path,
+            "the harness feeds Stanley the rear axle's foot point"
+        );
         assert_eq!(kanayama().validate(), Ok(()));
         assert_eq!(lqr().validate(), Ok(()));
         // (GB)^-1 of the AGV: GB = [[3.75, 3.75], [18.75, -18.75]], det = -140.625, so

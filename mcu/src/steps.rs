@@ -821,14 +821,20 @@ mod tests {
         let (reference, foot, goal, pose, speed, steering) = baseline_input::<f32>(&i);
 
         let mut out = pure_pursuit_f32::Out::default();
-        pure_pursuit_f32::run(&mut pure_pursuit_f32::init().expect("default"), &i, &mut out);
-        let core = pure_pursuit_f32::init().expect("default").step(&PurePursuitInput {
-            reference,
-            foot,
-            goal,
-            pose,
-            speed,
-        });
+        pure_pursuit_f32::run(
+            &mut pure_pursuit_f32::init().expect("default"),
+            &i,
+            &mut out,
+        );
+        let core = pure_pursuit_f32::init()
+            .expect("default")
+            .step(&PurePursuitInput {
+                reference,
+                foot,
+                goal,
+                pose,
+                speed,
+            });
         assert_eq!((out.steering, out.chord), (core.steering, core.chord));
         assert_eq!(out.long_speed, core.longitudinal.speed);
 
@@ -863,7 +869,10 @@ mod tests {
             pose,
             speed,
         });
-        assert_eq!((out.steering, out.k_lateral), (core.steering, core.k_lateral));
+        assert_eq!(
+            (out.steering, out.k_lateral),
+            (core.steering, core.k_lateral)
+        );
         assert_eq!(out.long_along_error, core.longitudinal.along_error);
         // The situation is an ordinary one: no limit binds, the commands are small.
         assert_eq!(out.flags, 0);
