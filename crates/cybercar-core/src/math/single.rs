@@ -226,7 +226,7 @@ fn atan_normal(small: f32, large: f32, swapped: bool) -> (f32, f32) {
 pub fn atan(x: f32) -> f32 {
     let a = x.abs();
     // One test on the common path: NaN and the infinities fail it.
-    if !(a < f32::INFINITY) {
+    if !a.is_finite() {
         return if x.is_nan() { x } else { PIO2_HI.copysign(x) };
     }
     // atan_ratio(a, 1) without its range scaling where it would not scale (1 is one operand,
@@ -249,7 +249,7 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     let mut ay = y.abs();
     let mut ax = x.abs();
     // One test on the common path (finite operands); NaN and the infinities fail it.
-    if !(ay < f32::INFINITY && ax < f32::INFINITY) {
+    if !(ay.is_finite() && ax.is_finite()) {
         if y.is_nan() || x.is_nan() {
             return f32::NAN;
         }
