@@ -5,7 +5,7 @@
 //! (through `libm`), `f32` (the single-precision kernels of [`crate::math::single`]: no `f64`
 //! anywhere, so a Cortex-M4F's FPU runs it natively) and [`Fix`], a saturating fixed-point wrapper
 //! around `fixed::types::I32F32` whose functions are the integer kernels of [`crate::math::cordic`]
-//! (CORDIC with compile-time tables; no floating point on the step path).
+//! (compile-time tables, short polynomials, exact division; no floating point on the step path).
 //!
 //! Each impl's maximum error per function is stated in the kernel modules' docs and asserted in
 //! this module's tests against `f64` over the ranges the control laws use.
@@ -92,7 +92,7 @@ pub trait Real:
     fn sin(self) -> Self;
     /// Cosine of an angle in rad.
     fn cos(self) -> Self;
-    /// Sine and cosine together (one CORDIC run for fixed point).
+    /// Sine and cosine together (one table look-up and polynomial for fixed point).
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         (self.sin(), self.cos())
@@ -305,8 +305,9 @@ impl Real for f32 {
 /// The fixed-point scalar: Q31.32 (`fixed::types::I32F32`, range +-2^31, resolution 2.3e-10) with
 /// saturating arithmetic, so an overflow clips instead of wrapping or panicking.
 ///
-/// sin, cos, atan and sqrt run CORDIC on the fixed-point bits; `tan` and `powf` (off the main
-/// control path) go through `f64`.
+/// sin, cos, atan and sqrt run the integer kernels of [`crate::math::cordic`] on the fixed-point
+/// bits (tables and polynomials, digit-by-digit root); `tan` is sin / cos and `powf` goes through
+/// the `f32` kernels: no `f64` on a step.
 #[derive(Clone, Copy, Default, PartialEq, PartialOrd)]
 #[repr(transparent)]
 pub struct Fix(pub fixed::types::I32F32);
@@ -491,7 +492,8 @@ impl Real for Fix {
         let (s, c) = math::cordic::sin_cos(self.to_bits());
         (Fix::from_bits(s), Fix::from_bits(c))
     }
-    /// sin / cos from one CORDIC run and one division (saturating: +-max at cos = 0).
+    /// sin / cos from one [`crate::math::cordic::sin_cos`] and one division (saturating: +-max at
+    /// cos = 0).
     #[inline]
     fn tan(self) -> Self {
         let (s, c) = self.sin_cos();
@@ -530,8 +532,8 @@ impl Real for Fix {
 mod tests {
     use super::*;
 
-    // CORDIC on Q31.32 runs 32 iterations: each halves the angle step, so the result is good to
-    // about 2^-30 plus the table rounding; 1e-8 leaves two orders of margin.
+    // The Q31.32 kernels are good to 2 LSB = 4.7e-10 (math::cordic, measured 0.57 and 0.52 LSB);
+    // 1e-8 leaves more than an order of magnitude of margin.
     const FIX_TRIG_TOL: f64 = 1e-8;
 
     #[test]
