@@ -421,7 +421,7 @@ fn atan_finish(t: u64, swap: bool, x_neg: bool, y_neg: bool) -> i64 {
 }
 
 /// Four-quadrant arc tangent of y / x (Q31.32 each) in [-pi, pi] as Q31.32: the smaller magnitude
-/// over the larger by one exact division, then [`atan_finish`]; atan2(0, 0) = 0, y = 0 with
+/// over the larger by one exact division, then the table and polynomial; atan2(0, 0) = 0, y = 0 with
 /// x < 0 gives +pi.
 #[inline]
 pub fn atan2(y: i64, x: i64) -> i64 {
