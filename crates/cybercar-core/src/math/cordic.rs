@@ -398,7 +398,8 @@ fn atan_finish(t: u64, swap: bool, x_neg: bool, y_neg: bool) -> i64 {
     let e = ATAN_TABLE_64[j];
     let h37 = (h >> 25) as i32; // Q37, < 2^31
     let h38 = u64::from((h >> 24) as u32); // Q38, < 2^32
-                                           // a_2 + h (a_3 + h (a_4 + h a_5)) in Q31 (its product with h^2 needs 2^-24 only).
+
+    // a_2 + h (a_3 + h (a_4 + h a_5)) in Q31 (its product with h^2 needs 2^-24 only).
     let step = |acc: i32, a: i32| a + ((i64::from(acc) * i64::from(h37)) >> 37) as i32;
     let inner = step(step(step(e.a[3], e.a[2]), e.a[1]), e.a[0]);
     let t1 = ((i64::from(inner) * i64::from(h37)) >> 32) as i32; // Q36
@@ -420,9 +421,9 @@ fn atan_finish(t: u64, swap: bool, x_neg: bool, y_neg: bool) -> i64 {
     }
 }
 
-/// Four-quadrant arc tangent of y / x (Q31.32 each) in [-pi, pi] as Q31.32: the smaller magnitude
-/// over the larger by one exact division, then the table and polynomial; atan2(0, 0) = 0, y = 0 with
-/// x < 0 gives +pi.
+/// Four-quadrant arc tangent of y / x (Q31.32 each) in [-pi, pi] as Q31.32: the smaller
+/// magnitude over the larger by one exact division, then the table and polynomial;
+/// atan2(0, 0) = 0, y = 0 with x < 0 gives +pi.
 #[inline]
 pub fn atan2(y: i64, x: i64) -> i64 {
     if y == 0 && x == 0 {
