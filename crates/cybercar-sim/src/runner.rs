@@ -35,7 +35,9 @@ pub fn run(scenario: &Scenario) -> Result<RunLog, SimError> {
     let plan = Plan::for_scenario(scenario)?;
     let mut sim = Simulation::new(scenario, plan.as_ref())?;
     while sim.step() {}
-    Ok(sim.finish())
+    let log = sim.finish();
+    crate::finite::check_run(scenario, &log)?;
+    Ok(log)
 }
 
 /// Column buffer of one channel, preallocated.
@@ -224,6 +226,7 @@ impl<'p> Simulation<'p> {
             ));
         }
         let steps = steps_f as u64;
+        crate::ranges::check_work(steps, sc.substeps, knob)?;
         let cap = (steps as usize).div_ceil(sc.log_decimation) + 1;
         if cap.saturating_mul(LOG_COLUMNS) > MAX_LOG_VALUES {
             return Err(SimError::invalid(
@@ -240,8 +243,14 @@ impl<'p> Simulation<'p> {
             .iter()
             .min_by(|a, b| a.start_s.total_cmp(&b.start_s))
             .map(|d| (d.start_s, d.end_s()));
+        // Car runs: the r.m.s. rows cover the trajectory's own duration unless the scenario asks
+        // for the rest tail too (see the metrics module); AGV runs have no rest tail.
+        let rms_window_end = plan
+            .filter(|_| sc.car.is_some() && !sc.metrics.include_rest_tail)
+            .map(Plan::duration);
         let metrics =
-            MetricsAccumulator::new(sc.metrics, steps as usize, dt, first_dist, sc.is_agv());
+            MetricsAccumulator::new(sc.metrics, steps as usize, dt, first_dist, sc.is_agv())
+                .with_rms_window_end(rms_window_end);
         let start_pose = sc
             .initial_pose
             .map(|p| Pose::new(p.x, p.y, p.theta))
