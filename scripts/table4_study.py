@@ -29,7 +29,8 @@ import os
 import subprocess
 import sys
 
-REF = "/work/shared/reference/solea-nunes-2006.json"
+# The project's copy of the reference file (Table 4 as printed, with its corrections).
+REF = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "data", "solea-nunes-2006.json")
 CASES = ["A", "B", "C", "D", "E", "F"]
 NOISY = {"C", "E"}
 CELLS = ["max_lateral_error_m", "max_angular_error_rad"]
