@@ -1,8 +1,8 @@
 //! The control laws in the loop: one trait per vehicle ([`CarLaw`]: reference and measurements to
 //! speed and steering commands; [`AgvLaw`]: to wheel torques), each law's logged terms named by the
-//! same list that yields their values ([`logged_terms!`], so names and values cannot drift apart).
+//! same list that yields their values ([`logged_terms!`](crate::logged_terms), so names and values cannot drift apart).
 //!
-//! Adding a car law: a struct implementing [`CarLaw`] (its terms declared with [`logged_terms!`]),
+//! Adding a car law: a struct implementing [`CarLaw`] (its terms declared with [`logged_terms!`](crate::logged_terms)),
 //! [`CarLawSpec`] implemented for its config (validate, wheelbase, build), and a variant of
 //! [`ControllerSpec`] holding that config (plus its arms in [`ControllerSpec::car_law`] and
 //! [`ControllerSpec::kind`], and its name in [`crate::scenario::CONTROLLER_KINDS`]).
@@ -30,7 +30,7 @@ pub const MAX_TERMS: usize = 12;
 pub type Terms = [f64; MAX_TERMS];
 
 /// A law's logged terms: the names (fields of `/controller`) and, from one step's output, the
-/// values in the same order. Implement it with [`logged_terms!`], which takes both from one list.
+/// values in the same order. Implement it with [`logged_terms!`](crate::logged_terms), which takes both from one list.
 pub trait LoggedTerms {
     /// The law's step output.
     type Output;

@@ -12,7 +12,7 @@
 //! The trackers start with a whole-path search ([`ClosestPointTracker::relocate`]) from the
 //! car's initial pose and search locally afterwards. All four keep the trajectory's timing, so the
 //! metrics measure them as the tracking SMC is measured: Eq. 13 against the virtual car
-//! ([`MetricFrame::Trajectory`]).
+//! ([`MetricFrame::Trajectory`](crate::laws::MetricFrame::Trajectory)).
 
 use cybercar_core::control::{
     ConfigError, Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput, Lqr, LqrConfig, LqrInput,

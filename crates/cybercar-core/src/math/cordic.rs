@@ -47,7 +47,7 @@ const fn atan_inv_q124(n: u128) -> u128 {
     let mut k = 0u128;
     while p > 0 {
         let term = p / (2 * k + 1);
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             sum += term;
         } else {
             sum -= term;
@@ -67,7 +67,7 @@ const fn atan_pow2_q124(i: u32) -> u128 {
     let mut k = 0u32;
     while i * (2 * k + 1) <= 124 {
         let term = (1u128 << (124 - i * (2 * k + 1))) / (2 * k as u128 + 1);
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             sum += term;
         } else {
             sum -= term;
