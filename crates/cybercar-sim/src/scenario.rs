@@ -993,14 +993,17 @@ mod tests {
 
     /// A car and an AGV scenario with `[controller]` holding only `kind`.
     fn kind_only(kind: &str) -> String {
-        let vehicle = if ControllerSpec::default_for(kind).unwrap().is_agv_law() {
-            "[agv]\n[reference]\nvelocity = { kind = \"constant\", offset = 0.3 }\ndirection = { kind = \"constant\" }\n"
+        // A [path] only where the law uses one (car laws and the cascade): an unused section is
+        // an error (issue 13).
+        let path = "[path]\nbuiltin = \"solea\"\n";
+        let vehicle = if kind == "cascade" {
+            format!("{path}[agv]\n")
+        } else if ControllerSpec::default_for(kind).unwrap().is_agv_law() {
+            "[agv]\n[reference]\nvelocity = { kind = \"constant\", offset = 0.3 }\ndirection = { kind = \"constant\" }\n".to_string()
         } else {
-            "[car]\n"
+            format!("{path}[car]\n")
         };
-        format!(
-            "name = \"k\"\n[path]\nbuiltin = \"solea\"\n{vehicle}[controller]\nkind = \"{kind}\"\n"
-        )
+        format!("name = \"k\"\n{vehicle}[controller]\nkind = \"{kind}\"\n")
     }
 
     #[test]
