@@ -23,7 +23,7 @@ def test_a_run_that_overflows_is_a_simulation_error() -> None:
     # Issue 13: a look-ahead of 1e300 m used to return null metrics; the run now stops with a
     # typed error naming what became non-finite.
     d = cybercar.scenario("solea-f")
-    d["controller"]["look_ahead_m"] = 1e300
+    d["controller"]["look_ahead"] = 1e300
     with pytest.raises(cybercar.SimulationError, match="non-finite"):
         cybercar.simulate(d)
 

@@ -213,4 +213,4 @@ def test_min_time_objective_matches_the_cli_and_names_bad_options() -> None:
     assert capped.duration > traj.duration
     for key, value in [("speed_max", 0.0), ("jerk_max", float("nan")), ("objective", "fastest")]:
         with pytest.raises(cybercar.PlanError, match=key):
-            cybercar.plan(wp, objective="min-time", **{key: value})
+            cybercar.plan(wp, **{"objective": "min-time", key: value})

@@ -23,6 +23,7 @@ __all__ = [
     "run_scenario_toml",
     "scenarios",
     "scenario",
+    "compare",
     "TrackingSmc",
     "TrackingOutput",
     "PathFollowingSmc",
