@@ -4,7 +4,10 @@
 use cybercar::example::SOLEA_NUNES_2006;
 use cybercar::planner::{plan, Objective, PlanError, PlannerConfig};
 use cybercar::trajectory::Trajectory;
-use cybercar::Pose;
+#[path = "common/waypoint_sets.rs"]
+mod waypoint_sets;
+use waypoint_sets::{legs, waypoints};
+
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -253,32 +256,6 @@ fn bad_options_are_typed_errors_naming_the_option() {
     }
 }
 
-/// One leg: chord length m, heading change rad, chord direction offset rad (as planner_props).
-fn legs() -> impl Strategy<Value = Vec<(f64, f64, f64)>> {
-    prop::collection::vec(
-        (
-            3.0..25.0f64,
-            -std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2,
-            -0.2..0.2f64,
-        ),
-        1..7,
-    )
-}
-
-fn waypoints(start_heading: f64, legs: &[(f64, f64, f64)]) -> Vec<Pose<f64>> {
-    let mut w = vec![Pose::new(0.0, 0.0, start_heading)];
-    for &(len, turn, skew) in legs {
-        let last = *w.last().unwrap();
-        let dir = last.theta + 0.5 * turn + skew;
-        w.push(Pose::new(
-            last.x + len * dir.cos(),
-            last.y + len * dir.sin(),
-            cybercar::wrap_angle(last.theta + turn),
-        ));
-    }
-    w
-}
-
 #[test]
 fn random_feasible_sets_plan_faster_than_the_paper_within_every_constraint() {
     let config = Config {
@@ -289,7 +266,7 @@ fn random_feasible_sets_plan_faster_than_the_paper_within_every_constraint() {
     // A fixed seed: the same sets on every run.
     let mut runner =
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[10; 32]));
-    let sets = (-3.0..3.0f64, legs()).prop_map(|(h0, legs)| waypoints(h0, &legs));
+    let sets = (-3.0..3.0f64, legs(7)).prop_map(|(h0, legs)| waypoints(h0, &legs));
     runner
         .run(&sets, |w| {
             let paper = plan(&w, &PlannerConfig::default())

@@ -5,38 +5,16 @@
 //! On failure proptest prints the (shrunk) failing waypoint set.
 use cybercar::planner::{plan, PlanError, PlannerConfig};
 use cybercar::Pose;
+#[path = "common/waypoint_sets.rs"]
+mod waypoint_sets;
+use waypoint_sets::{legs, waypoints};
+
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-/// One leg: chord length m, heading change rad, chord direction offset rad.
-fn legs() -> impl Strategy<Value = Vec<(f64, f64, f64)>> {
-    prop::collection::vec(
-        (
-            3.0..25.0f64,
-            -std::f64::consts::FRAC_PI_2..std::f64::consts::FRAC_PI_2,
-            -0.2..0.2f64,
-        ),
-        1..9,
-    )
-}
-
-fn waypoints(start_heading: f64, legs: &[(f64, f64, f64)]) -> Vec<Pose<f64>> {
-    let mut w = vec![Pose::new(0.0, 0.0, start_heading)];
-    for &(len, turn, skew) in legs {
-        let last = *w.last().unwrap();
-        let dir = last.theta + 0.5 * turn + skew;
-        w.push(Pose::new(
-            last.x + len * dir.cos(),
-            last.y + len * dir.sin(),
-            cybercar::wrap_angle(last.theta + turn),
-        ));
-    }
-    w
-}
-
 /// Random feasible waypoint sets; the failing set itself is what proptest prints (shrunk).
 fn feasible_sets() -> impl Strategy<Value = Vec<Pose<f64>>> {
-    (-3.0..3.0f64, legs()).prop_map(|(h0, legs)| waypoints(h0, &legs))
+    (-3.0..3.0f64, legs(9)).prop_map(|(h0, legs)| waypoints(h0, &legs))
 }
 
 fn runner() -> TestRunner {
