@@ -10,12 +10,15 @@
 //! CYBERCAR_BLESS_GOLDEN=1 cargo test --test golden
 //! ```
 //!
-//! One comparison mode is not by bits (issue 14): the metrics of the path-following scenarios
-//! (`kind = "path-following-smc"`) are compared to 1e-9 (absolute, or relative above 1). Their
-//! closest point is warm-started from the last foot point instead of refined from the best of a
-//! coarse scan; Newton stops on a step below 1e-12 in u from either start, at a foot point that
-//! can differ in the last bits, and the run carries that into its metrics (measured: at most
-//! ~4e-15, i.e. ~1e-12 relative). Everything else stays bit-identical.
+//! The comparison is to 1e-9 (absolute, or relative above 1), as issue 14 sets it: the
+//! performance work changes roundings, not the models. Its warm-started closest point stops
+//! Newton (or one Halley step) at a foot point that can differ in the last bits from the scanned
+//! one; the loop takes sines and cosines from the path tangent and the plant's integrator
+//! instead of fresh sin_cos calls (Eq. 13's rotation and theta_e by the angle-difference
+//! formulas), and the curve evaluation multiplies by 1 / |p'|^2 instead of dividing. Each moves a
+//! result by a few ulps, which a closed loop carries into its metrics (measured: below 1e-12
+//! relative; the test prints the largest). The test also reports how many values are still
+//! bit-identical.
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -27,22 +30,8 @@ use cybercar::sim::Scenario;
 
 const BLESS_ENV: &str = "CYBERCAR_BLESS_GOLDEN";
 
-/// The 1e-9 comparison of the path-following scenarios' metrics (issue 14, see the module doc).
-const PATH_FOLLOWING_TOL: f64 = 1e-9;
-
-/// The built-ins whose law is the path-following SMC (their metrics compare to 1e-9).
-fn path_following_builtins() -> Vec<String> {
-    builtin_names()
-        .filter(|n| {
-            Scenario::builtin(n)
-                .expect("built-in loads")
-                .controller
-                .kind()
-                == "path-following-smc"
-        })
-        .map(|n| format!("{n}/"))
-        .collect()
-}
+/// Issue 14's bound on any guarded value's change: absolute, or relative above 1.
+const TOL: f64 = 1e-9;
 
 fn golden_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/golden.json")
@@ -107,7 +96,7 @@ struct Entry {
 }
 
 #[test]
-fn table3_table4_and_agv_metrics_are_bit_identical() {
+fn table3_table4_and_agv_metrics_are_unchanged_to_1e_9() {
     let now = current_values();
     if std::env::var_os(BLESS_ENV).is_some() {
         let file: BTreeMap<&String, Entry> = now
@@ -128,11 +117,9 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
     }
     let text = std::fs::read_to_string(golden_path()).expect("tests/data/golden.json exists");
     let golden: BTreeMap<String, Entry> = serde_json::from_str(&text).expect("golden file parses");
-    let tolerant = path_following_builtins();
-    // Issue 14 warm-starts the closest point of solea-d (path following); the mode must apply.
-    assert!(tolerant.iter().any(|p| p == "solea-d/"), "{tolerant:?}");
     let mut diffs = Vec::new();
     let mut worst = 0.0f64;
+    let mut identical = 0usize;
     for (key, entry) in &golden {
         let want = entry
             .bits
@@ -143,14 +130,13 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
             None if want.is_none() => {}
             None => diffs.push(format!("{key}: missing now (was {want:?})")),
             Some(got) => {
-                let close = tolerant.iter().any(|p| key.starts_with(p.as_str()));
                 let same = match (got, want) {
-                    (Some(g), Some(w)) if close => {
+                    (Some(g), Some(w)) => {
+                        identical += usize::from(g.to_bits() == w.to_bits());
                         let d = (g - w).abs() / w.abs().max(1.0);
                         worst = worst.max(d);
-                        d <= PATH_FOLLOWING_TOL
+                        d <= TOL
                     }
-                    (Some(g), Some(w)) => g.to_bits() == w.to_bits(),
                     (None, None) => true,
                     _ => false,
                 };
@@ -161,7 +147,8 @@ fn table3_table4_and_agv_metrics_are_bit_identical() {
         }
     }
     eprintln!(
-        "path-following metrics: largest difference {worst:e} (allowed {PATH_FOLLOWING_TOL:e})"
+        "{identical} of {} guarded values bit-identical; largest difference {worst:e} (allowed {TOL:e})",
+        golden.len()
     );
     // New metrics may appear (issue 12 adds some); none of the guarded ones may move or vanish.
     assert!(

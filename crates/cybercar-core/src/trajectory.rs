@@ -289,13 +289,28 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// [`sample`](Self::sample) at `t` s on segment `k` (the one running at `t`).
     #[inline]
     fn sample_segment(&self, k: usize, t: S) -> RefSample<S> {
+        self.sample_segment_with_heading(k, t).0
+    }
+
+    /// [`sample_segment`](Self::sample_segment) and (sin, cos) of the sample's heading, read off
+    /// the unit tangent of the curve (no sin_cos call; equal to `pose.theta.sin_cos()` to an ulp
+    /// or two). (0, 1) for an empty trajectory.
+    #[inline]
+    pub(crate) fn sample_segment_with_heading(&self, k: usize, t: S) -> (RefSample<S>, (S, S)) {
         let Some((m, curve, s0)) = self.local(k, t) else {
-            return RefSample::default();
+            return (RefSample::default(), (S::zero(), S::one()));
         };
         let u = curve.u_at_arc_length_approx(m.s);
-        let p = curve.eval(u);
+        let (p, (dx, dy)) = curve.eval_with_tangent(u);
+        // Validated segments have |dp/du| > 0; the guard keeps a degenerate one finite.
+        let heading = if p.speed > S::zero() {
+            let inv = S::one() / p.speed;
+            (dy * inv, dx * inv)
+        } else {
+            p.theta.sin_cos()
+        };
         let k_ds = p.dcurvature_ds;
-        RefSample {
+        let sample = RefSample {
             t,
             s: s0 + m.s,
             pose: Pose::new(p.x, p.y, p.theta),
@@ -307,7 +322,8 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
             // d/dt (v k(s)) = a k + v^2 dk/ds.
             w_dot: m.a * p.curvature + m.v * m.v * k_ds,
             steering: (self.wheelbase * p.curvature).atan(),
-        }
+        };
+        (sample, heading)
     }
 
     /// Fills `out[i]` with the sample at `t0 + i * dt` (s) and returns how many it wrote (all

@@ -9,10 +9,10 @@
 
 use cybercar_core::control::{
     control_point, CascadeOuter, CascadeOuterInput, CascadeOuterOutput, Cmsmc, CmsmcConfig,
-    CmsmcInput, CmsmcOutput, ConfigError, PathFollowingConfig, PathFollowingInput,
+    CmsmcInput, CmsmcOutput, ConfigError, Headings, PathFollowingConfig, PathFollowingInput,
     PathFollowingOutput, PathFollowingSmc, PolarConfig, PolarInput, PolarOutput, PolarSmc,
     SteeringTrig, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig, TrackingInput,
-    TrackingOutput, TrackingSmc,
+    TrackingOutput, TrackingSmc, TrackingTrig,
 };
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::{Pose, RefSample};
@@ -71,6 +71,20 @@ macro_rules! logged_terms {
     };
 }
 
+/// Sines, cosines and the tangent of one step that the loop already has: the reference heading's
+/// from the path tangent, the measured heading's and the wheel angle's from the plant's
+/// integrator (recomputed only when the measured heading carries noise). A law reads them
+/// instead of calling sin_cos or tan on the same angles again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTrig {
+    /// (sin, cos) of the reference heading `reference.pose.theta`.
+    pub reference_heading: (f64, f64),
+    /// (sin, cos) of the measured heading `pose.theta`.
+    pub heading: (f64, f64),
+    /// tan of the measured wheel angle `steering`.
+    pub tan_steering: f64,
+}
+
 /// What a car law reads each step.
 #[derive(Clone, Copy, Debug)]
 pub struct CarLawInput {
@@ -86,6 +100,8 @@ pub struct CarLawInput {
     pub steering: f64,
     /// Control period, s.
     pub dt: f64,
+    /// The step's sin, cos and tan values of the angles above.
+    pub trig: StepTrig,
 }
 
 /// What a car law commands.
@@ -198,13 +214,21 @@ impl CarLaw for TrackingLaw {
 
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
-        let o = self.0.step(
+        let trig = TrackingTrig {
+            headings: Headings {
+                desired: i.trig.reference_heading,
+                actual: i.trig.heading,
+            },
+            tan_steering: i.trig.tan_steering,
+        };
+        let o = self.0.step_with(
             &TrackingInput {
                 reference: i.reference,
                 pose: i.pose,
                 speed: i.speed,
                 steering: i.steering,
             },
+            &trig,
             i.dt,
         );
         CarCommand {

@@ -158,6 +158,12 @@ impl InputNoise {
         self.current
     }
 
+    /// Whether the measured heading carries noise (else it is the true one, bit for bit).
+    #[inline]
+    pub fn heading_noise_on(&self) -> bool {
+        self.heading_std != 0.0
+    }
+
     /// Measurement noise for (x m, y m, heading rad); zeros when off.
     #[inline]
     pub fn measurement(&mut self) -> (f64, f64, f64) {

@@ -16,7 +16,8 @@ use cybercar_core::{wrap_angle, Pose};
 
 use crate::error::SimError;
 use crate::laws::{
-    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, MAX_TERMS,
+    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, StepTrig,
+    MAX_TERMS,
 };
 use crate::log::{Channel, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
@@ -488,11 +489,20 @@ impl CarStep<'_, '_> {
         io: &mut LoopIo,
     ) {
         let plant = &mut *self.plant;
-        let r = plan.sample(t);
+        let (r, ref_trig) = plan.sample_with_heading(t);
         let pose = plant.pose();
         let (v, phi) = (plant.speed(), plant.steering());
         let (mx, my, mth) = io.noise.measurement();
         let meas = Pose::new(pose.x + mx, pose.y + my, wrap_angle(pose.theta + mth));
+        let trig = StepTrig {
+            reference_heading: ref_trig,
+            heading: if io.noise.heading_noise_on() {
+                meas.theta.sin_cos()
+            } else {
+                plant.heading_trig()
+            },
+            tan_steering: plant.tan_steering(),
+        };
         let out = self.law.step(&CarLawInput {
             t,
             reference: r,
@@ -500,6 +510,7 @@ impl CarStep<'_, '_> {
             speed: v,
             steering: phi,
             dt: io.dt,
+            trig,
         });
         let (ns, nv) = io.noise.sample();
         let (sa, va) = plant
@@ -538,7 +549,7 @@ impl CarStep<'_, '_> {
                 (None, off, the)
             }
             None => {
-                let e = metric_error(&r.pose, &pose);
+                let e = relative_pose_rotated(&r.pose, ref_trig, &pose);
                 (Some(e.x), e.y, e.theta)
             }
         };
@@ -617,7 +628,8 @@ impl AgvStep<'_> {
         let m = plant.measurement();
         let (mx, my, mth) = io.noise.measurement();
         let meas_pose = Pose::new(pose.x + mx, pose.y + my, pose.theta + mth);
-        let r = plan.map(|p| p.sample(t));
+        let sampled = plan.map(|p| p.sample_with_heading(t));
+        let r = sampled.map(|(r, _)| r);
         let out = self.law.step(&AgvLawInput {
             t,
             trajectory: r,
@@ -635,9 +647,9 @@ impl AgvStep<'_> {
         let a_long = (v - *self.last_speed) / io.dt;
         *self.last_speed = v;
         let (e_v, e_phi) = (out.ref_v - v, out.ref_phi - pose.theta);
-        let (xe, ye, the) = match &r {
-            Some(r) => {
-                let e = metric_error(&r.pose, &pose);
+        let (xe, ye, the) = match &sampled {
+            Some((r, ref_trig)) => {
+                let e = relative_pose_rotated(&r.pose, *ref_trig, &pose);
                 (Some(e.x), Some(e.y), Some(e.theta))
             }
             None => (None, None, None),
@@ -686,13 +698,6 @@ impl AgvStep<'_> {
             io.controller.push(&out.terms[..]);
         }
     }
-}
-
-/// The metrics' Eq. 13 on the true pose, with std's sin and cos of the reference heading (the
-/// golden file's values were computed with them; the core's f64 functions are libm's).
-#[inline]
-fn metric_error(desired: &Pose<f64>, actual: &Pose<f64>) -> Pose<f64> {
-    relative_pose_rotated(desired, desired.theta.sin_cos(), actual)
 }
 
 /// Applies the load changes due by `t` s (`loads` sorted by time; `next` the first not applied).

@@ -149,3 +149,23 @@ fn warm_started_closest_point_matches_the_local_scan_on_every_builtin_path() {
         assert!(worst < 1e-9, "{name}: {worst} m over {steps} steps");
     }
 }
+
+#[test]
+fn heading_trig_from_the_tangent_matches_sin_cos_of_the_heading() {
+    for (name, dt, plan) in plans() {
+        let traj = plan.trajectory();
+        let (mut with, mut plain) = (traj.cursor(), traj.cursor());
+        let mut worst = 0.0f64;
+        let n = (traj.duration() / dt) as usize + 10;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let (r, (s, c)) = with.sample_with_heading(t);
+            // The sample itself is the plain cursor's, bit for bit.
+            assert_eq!(r, plain.sample(t), "{name} at {t} s");
+            let (s1, c1) = r.pose.theta.sin_cos();
+            worst = worst.max((s - s1).abs()).max((c - c1).abs());
+        }
+        // The unit tangent dp/du / |dp/du| against sin_cos(atan2(dy, dx)): a few ulps of 1.
+        assert!(worst < 1e-15, "{name}: {worst:e}");
+    }
+}

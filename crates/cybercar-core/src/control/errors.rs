@@ -49,6 +49,33 @@ impl<S: Real> TrackingDeviation<S> {
     ) -> (Self, S, S) {
         let Pose { x, y, theta } = relative_pose(desired, actual);
         let (sin_e, cos_e) = theta.sin_cos();
+        Self::from_parts(Pose { x, y, theta }, (sin_e, cos_e), v_d, w_d, v_r, w_r)
+    }
+
+    /// [`with_trig`](Self::with_trig) from trigonometric values the caller has: `trig` holds
+    /// (sin, cos) of the desired heading and of the actual one, so Eq. 13's rotation and
+    /// sin / cos of theta_e (by the angle-difference formulas) cost products only.
+    #[inline]
+    pub fn from_headings(
+        desired: &Pose<S>,
+        actual: &Pose<S>,
+        trig: &Headings<S>,
+        v_d: S,
+        w_d: S,
+        v_r: S,
+        w_r: S,
+    ) -> (Self, S, S) {
+        let rel = relative_pose_rotated(desired, trig.desired, actual);
+        let ((sd, cd), (sa, ca)) = (trig.desired, trig.actual);
+        // theta_e = theta_actual - theta_desired (its 2 pi wrap changes neither sin nor cos).
+        let trig_e = (sa * cd - ca * sd, ca * cd + sa * sd);
+        Self::from_parts(rel, trig_e, v_d, w_d, v_r, w_r)
+    }
+
+    #[inline]
+    fn from_parts(rel: Pose<S>, trig_e: (S, S), v_d: S, w_d: S, v_r: S, w_r: S) -> (Self, S, S) {
+        let Pose { x, y, theta } = rel;
+        let (sin_e, cos_e) = trig_e;
         let e = TrackingDeviation {
             x,
             y,
@@ -58,6 +85,28 @@ impl<S: Real> TrackingDeviation<S> {
             theta_dot: w_r - w_d,
         };
         (e, sin_e, cos_e)
+    }
+}
+
+/// (sin, cos) of the desired and the actual heading of one step, for a caller that has them (a
+/// trajectory sampler reads the desired one off the path tangent, a plant integrator the actual
+/// one off its state): see [`TrackingDeviation::from_headings`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Headings<S> {
+    /// (sin, cos) of the desired heading theta_d.
+    pub desired: (S, S),
+    /// (sin, cos) of the actual heading theta.
+    pub actual: (S, S),
+}
+
+impl<S: Real> Headings<S> {
+    /// Both from the scalar's own sin_cos.
+    #[inline]
+    pub fn of(desired: &Pose<S>, actual: &Pose<S>) -> Self {
+        Headings {
+            desired: desired.theta.sin_cos(),
+            actual: actual.theta.sin_cos(),
+        }
     }
 }
 

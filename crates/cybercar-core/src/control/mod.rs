@@ -44,7 +44,7 @@ pub use cmsmc::{
 };
 pub use config::{CarLimits, ConfigError};
 pub use errors::{
-    control_point, relative_pose, relative_pose_rotated, PathDeviation, TrackingDeviation,
+    control_point, relative_pose, relative_pose_rotated, Headings, PathDeviation, TrackingDeviation,
 };
 pub use kanayama::{Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput};
 pub use longitudinal::{
@@ -60,4 +60,6 @@ pub use pure_pursuit::{PurePursuit, PurePursuitConfig, PurePursuitInput, PurePur
 pub use reaching::{Reaching, ReachingGains, ReachingLaw};
 pub use stanley::{Stanley, StanleyConfig, StanleyInput, StanleyOutput};
 pub use switching::{Switch, Switching};
-pub use tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState};
+pub use tracking::{
+    TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState, TrackingTrig,
+};

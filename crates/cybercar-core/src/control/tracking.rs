@@ -54,7 +54,7 @@
 //!   [speed_min, speed_max]. The measured steering angle is clamped to +-steering_max before tan().
 
 use super::config::{non_negative, positive, CarLimits, ConfigError, Limits};
-use super::errors::{bicycle_turn_rate, TrackingDeviation};
+use super::errors::{Headings, TrackingDeviation};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
 use crate::reference::{Pose, RefSample};
@@ -144,6 +144,30 @@ pub struct TrackingInput<S> {
     pub steering: S,
 }
 
+/// Trigonometric values of one step that the caller already has, so
+/// [`TrackingSmc::step_with`] calls no sin, cos or tan of its own: a trajectory sampler reads
+/// the reference heading's off the path tangent
+/// ([`TrajectoryCursor::sample_with_heading`](crate::trajectory::TrajectoryCursor::sample_with_heading)),
+/// a plant integrator the vehicle's off its state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackingTrig<S> {
+    /// (sin, cos) of the reference heading and of the measured heading (`input.pose.theta`).
+    pub headings: Headings<S>,
+    /// tan of the measured wheel angle `input.steering` (the law computes its own when the
+    /// angle is beyond its steering limit and it uses the clamped one).
+    pub tan_steering: S,
+}
+
+impl<S: Real> TrackingTrig<S> {
+    /// All three from the scalar's own functions.
+    pub fn of(input: &TrackingInput<S>) -> Self {
+        TrackingTrig {
+            headings: Headings::of(&input.reference.pose, &input.pose),
+            tan_steering: input.steering.tan(),
+        }
+    }
+}
+
 /// One step's result, term by term.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrackingOutput<S> {
@@ -223,6 +247,29 @@ impl<S: Real> TrackingSmc<S> {
     /// One control period: reads the reference and the measurements, integrates dv_c/dt over `dt`
     /// (s) and returns the commands with their terms. Never fails; allocation-free.
     pub fn step(&mut self, input: &TrackingInput<S>, dt: S) -> TrackingOutput<S> {
+        self.step_inner(input, None, dt)
+    }
+
+    /// [`step`](Self::step) with the step's sines, cosines and tangent given (`trig`, of
+    /// `input`'s headings and wheel angle): the same law, with Eq. 13's rotation and theta_e's
+    /// sin and cos by products. Agrees with [`step`](Self::step) to rounding (a few ulps).
+    #[inline]
+    pub fn step_with(
+        &mut self,
+        input: &TrackingInput<S>,
+        trig: &TrackingTrig<S>,
+        dt: S,
+    ) -> TrackingOutput<S> {
+        self.step_inner(input, Some(trig), dt)
+    }
+
+    #[inline(always)]
+    fn step_inner(
+        &mut self,
+        input: &TrackingInput<S>,
+        trig: Option<&TrackingTrig<S>>,
+        dt: S,
+    ) -> TrackingOutput<S> {
         if !self.state.initialized {
             self.reset(input.speed);
         }
@@ -230,9 +277,24 @@ impl<S: Real> TrackingSmc<S> {
         let r = &input.reference;
         let v_r = input.speed;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
-        let w_r = bicycle_turn_rate(v_r, phi_r, self.inv_wheelbase);
-        let (e, sin_e, cos_e) =
-            TrackingDeviation::with_trig(&r.pose, &input.pose, r.v, r.w, v_r, w_r);
+        // Eq. 12: w_r = v_r tan(phi_r) / l.
+        let tan_phi = match trig {
+            Some(t) if phi_r == input.steering => t.tan_steering,
+            _ => phi_r.tan(),
+        };
+        let w_r = v_r * tan_phi * self.inv_wheelbase;
+        let (e, sin_e, cos_e) = match trig {
+            Some(t) => TrackingDeviation::from_headings(
+                &r.pose,
+                &input.pose,
+                &t.headings,
+                r.v,
+                r.w,
+                v_r,
+                w_r,
+            ),
+            None => TrackingDeviation::with_trig(&r.pose, &input.pose, r.v, r.w, v_r, w_r),
+        };
 
         let sw_y = self.surface.apply(e.y);
         let s1 = e.x_dot + self.k1 * e.x;

@@ -295,6 +295,13 @@ impl<S: Real> QuinticSegment<S> {
     /// Everything at u: position, heading, curvature, d(curvature)/du and ds/du.
     #[inline]
     pub fn eval(&self, u: S) -> CurvePoint<S> {
+        self.eval_with_tangent(u).0
+    }
+
+    /// [`eval`](Self::eval) and dp/du at u (m): the unit tangent is dp/du / speed, for a caller
+    /// that needs sin and cos of the heading without a sin_cos call.
+    #[inline]
+    pub fn eval_with_tangent(&self, u: S) -> (CurvePoint<S>, (S, S)) {
         let (dx, ddx, dddx) = derivs(&self.cx, u);
         let (dy, ddy, dddy) = derivs(&self.cy, u);
         let sq = dx * dx + dy * dy;
@@ -305,7 +312,8 @@ impl<S: Real> QuinticSegment<S> {
             // Divisions by |p'|^2 rather than products of powers of 1/|p'|: the small powers
             // would lose most of their digits in fixed point. The quotients by |p'|^2 do not wait
             // for the square root, so they run beside it: the dependency chain to the curvature
-            // is sqrt, one division, one product (it was sqrt and two divisions).
+            // is sqrt, one division, one product (it was sqrt and two divisions). (One division
+            // and products for floating point measured no faster, issue 14.)
             let inv = S::one() / speed;
             let k = cross / sq * inv;
             // d/du [cross / |p'|^3] = (x'y''' - y'x''') / |p'|^3 - 3 cross (p'.p'') / |p'|^5.
@@ -315,7 +323,7 @@ impl<S: Real> QuinticSegment<S> {
         } else {
             (zero, zero, zero)
         };
-        CurvePoint {
+        let point = CurvePoint {
             u,
             x: horner(&self.cx, u),
             y: horner(&self.cy, u),
@@ -324,7 +332,17 @@ impl<S: Real> QuinticSegment<S> {
             dcurvature_du,
             dcurvature_ds,
             speed,
-        }
+        };
+        (point, (dx, dy))
+    }
+
+    /// Position and the first three derivatives at u: (p, p', p'', p''') in m (one Horner pass
+    /// per coordinate and order, what a Halley step of the closest-point tracker needs).
+    #[inline]
+    pub fn jet(&self, u: S) -> [(S, S); 4] {
+        let (dx, ddx, dddx) = derivs(&self.cx, u);
+        let (dy, ddy, dddy) = derivs(&self.cy, u);
+        [self.position(u), (dx, dy), (ddx, ddy), (dddx, dddy)]
     }
 
     /// Arc length of the whole segment, m (composite Gauss-Legendre, [`ARC_PANELS`] panels of

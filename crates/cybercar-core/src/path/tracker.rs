@@ -53,6 +53,11 @@ pub struct ClosestPointTracker<'a, S> {
     last: Projection<S>,
     /// The query point of the last update, m (`None`: start, reset or relocate: scan next).
     last_query: Option<(S, S)>,
+    /// How far u moved in the last update on the same segment (0 after a hop, scan or reset):
+    /// the predictor of the next foot point.
+    last_du: S,
+    /// ds/du at the last foot point, m (one end of the next arc-length increment).
+    last_speed: S,
 }
 
 /// Samples per segment of the coarse scan (u = 0, 1/8, ..., 1).
@@ -64,6 +69,18 @@ const MAX_HOPS: usize = 2;
 /// The warm start applies while the query moved less than this fraction of the current
 /// segment's length since the last update (at 1 kHz a car moves millimetres a step).
 const WARM_REACH: f64 = 0.25;
+/// A Halley step from the predicted parameter shorter than this (in u) is accepted as the foot
+/// point: Halley's iteration converges cubically, so the error left after a step h is ~C h^3
+/// (C of order one on validated segments), ~1e-15 in u here, below the 1e-12 the full Newton
+/// iteration stops at.
+const HALLEY_ACCEPT: f64 = 1e-5;
+/// The arc length moves on by Simpson's rule (one extra speed evaluation) while u moved at most
+/// this much: its error, (du)^5 / 2880 times the fourth derivative of ds/du, is then ~1e-16 m
+/// (a 1 kHz car moves du ~ 5e-4 a step); longer moves use the 3-point Gauss-Legendre rule.
+const SIMPSON_REACH: f64 = 1.0 / 256.0;
+/// The 3-point rule serves moves up to this: exact to degree 5, error ~ (du)^7 / 2e6 times the
+/// sixth derivative of ds/du; longer moves integrate from the panel start.
+const GAUSS3_REACH: f64 = 1.0 / 16.0;
 
 impl<'a, S: Real> ClosestPointTracker<'a, S> {
     /// A tracker on the placed segments of a path, starting at the path start.
@@ -74,6 +91,8 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             segments,
             last: Projection::default(),
             last_query: None,
+            last_du: S::zero(),
+            last_speed: S::zero(),
         };
         t.reset();
         t
@@ -88,9 +107,11 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
     /// Back to the path start.
     pub fn reset(&mut self) {
         self.last_query = None;
+        self.last_du = S::zero();
         if let Some(first) = self.segments.first() {
-            let p = first.curve.eval(S::zero());
-            self.last = self.projection_at(0, &p, p.x, p.y);
+            let (p, tangent) = first.curve.eval_with_tangent(S::zero());
+            self.last = self.projection_at(0, &p, tangent, p.x, p.y);
+            self.last_speed = p.speed;
         }
     }
 
@@ -115,6 +136,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             return PathPoint::default();
         }
         self.last_query = None;
+        self.last_du = S::zero();
         self.refine(best.0, best.1, x, y)
     }
 
@@ -126,6 +148,10 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             if let Some(placed) = self.segments.get(seg) {
                 let reach = placed.curve.length() * S::from_f64(WARM_REACH);
                 if dist2((qx, qy), x, y) < reach * reach {
+                    if let Some(u) = self.halley_predicted(x, y) {
+                        self.last_query = Some((x, y));
+                        return self.finish_warm(seg, u, x, y);
+                    }
                     let (seg, u, converged) = self.newton(seg, self.last.u, x, y);
                     if converged {
                         self.last_query = Some((x, y));
@@ -165,31 +191,78 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         self.finish(seg, u, x, y)
     }
 
+    /// One Halley step on (p(u) - q) . p'(u) = 0 from the foot point the last move predicts
+    /// (u + last du, same segment): the foot point if that step is shorter than
+    /// [`HALLEY_ACCEPT`] inside a locally convex distance, else `None` (Newton's iteration from
+    /// the last foot point takes over). At 1 kHz the prediction is off by the second difference
+    /// of u(t), ~1e-7, so this one step is all a smoothly moving query costs.
+    #[inline]
+    fn halley_predicted(&self, x: S, y: S) -> Option<S> {
+        let zero = S::zero();
+        let c = &self.segments.get(self.last.segment)?.curve;
+        let u0 = self.last.u + self.last_du;
+        if !(u0 >= zero && u0 <= S::one()) {
+            return None;
+        }
+        let [(px, py), (dx, dy), (ddx, ddy), (dddx, dddy)] = c.jet(u0);
+        let (ex, ey) = (px - x, py - y);
+        // f(u) = (p - q) . p' and its first two derivatives.
+        let f = ex * dx + ey * dy;
+        let f1 = dx * dx + dy * dy + ex * ddx + ey * ddy;
+        let f2 = S::from_f64(3.0) * (dx * ddx + dy * ddy) + ex * dddx + ey * dddy;
+        let denom = S::from_f64(2.0) * f1 * f1 - f * f2;
+        // Convex distance and a Halley denominator of the right sign (false for NaN).
+        if !(f1 > zero && denom > zero) {
+            return None;
+        }
+        let step = S::from_f64(2.0) * f * f1 / denom;
+        let u = u0 - step;
+        let accept = step.abs() < S::from_f64(HALLEY_ACCEPT) && u >= zero && u <= S::one();
+        accept.then_some(u)
+    }
+
     /// The projection at (segment, u) for the query (x, y), stored as the last one.
     fn finish(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
-        let p = self.segments[seg].curve.eval(u);
-        self.last = self.projection_at(seg, &p, x, y);
+        let (p, tangent) = self.segments[seg].curve.eval_with_tangent(u);
+        self.last_du = if seg == self.last.segment {
+            u - self.last.u
+        } else {
+            S::zero()
+        };
+        self.last = self.projection_at(seg, &p, tangent, x, y);
+        self.last_speed = p.speed;
         self.last.point
     }
 
     /// [`finish`](Self::finish) after a warm start: on the same segment the arc length moves on
-    /// from the last one by a 3-point Gauss-Legendre rule over the few millimetres between the two
-    /// parameters (exact to degree 5: its error is ~(du)^7 of a smooth speed, far below a
-    /// rounding of s), instead of the 8-point rule from the panel start.
+    /// from the last one over the few millimetres between the two parameters, by Simpson's rule
+    /// (ds/du at both ends is known: one extra evaluation) or the 3-point Gauss-Legendre rule for
+    /// longer moves, instead of the 8-point rule from the panel start.
     fn finish_warm(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
-        if seg != self.last.segment {
+        let u0 = self.last.u;
+        let du = u - u0;
+        // False for a NaN move as well: the full evaluation then decides.
+        let short = du.abs() <= S::from_f64(GAUSS3_REACH);
+        if seg != self.last.segment || !short {
             return self.finish(seg, u, x, y);
         }
         let placed = &self.segments[seg];
         let c = &placed.curve;
-        let (u0, s0) = (self.last.u, self.last.point.s - placed.s_start);
-        let (mid, half) = ((u0 + u) * S::from_f64(0.5), (u - u0) * S::from_f64(0.5));
-        let node = half * S::from_f64(0.774_596_669_241_483_4); // sqrt(3/5)
-        let ds = half
-            * (S::from_f64(5.0 / 9.0) * (c.speed(mid - node) + c.speed(mid + node))
-                + S::from_f64(8.0 / 9.0) * c.speed(mid));
-        let p = c.eval(u);
-        self.last = self.projection_with_s(seg, &p, placed.s_start + (s0 + ds), x, y);
+        let s0 = self.last.point.s - placed.s_start;
+        let half = du * S::from_f64(0.5);
+        let mid = u0 + half;
+        let (p, tangent) = c.eval_with_tangent(u);
+        let ds = if du.abs() <= S::from_f64(SIMPSON_REACH) {
+            du * S::from_f64(1.0 / 6.0)
+                * (self.last_speed + S::from_f64(4.0) * c.speed(mid) + p.speed)
+        } else {
+            let node = half * S::from_f64(0.774_596_669_241_483_4); // sqrt(3/5)
+            half * (S::from_f64(5.0 / 9.0) * (c.speed(mid - node) + c.speed(mid + node))
+                + S::from_f64(8.0 / 9.0) * c.speed(mid))
+        };
+        self.last = self.projection_with_s(seg, &p, tangent, placed.s_start + (s0 + ds), x, y);
+        self.last_du = du;
+        self.last_speed = p.speed;
         self.last.point
     }
 
@@ -255,20 +328,45 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         (seg, u, converged)
     }
 
-    fn projection_at(&self, seg: usize, p: &CurvePoint<S>, x: S, y: S) -> Projection<S> {
+    fn projection_at(
+        &self,
+        seg: usize,
+        p: &CurvePoint<S>,
+        tangent: (S, S),
+        x: S,
+        y: S,
+    ) -> Projection<S> {
         let placed = &self.segments[seg];
         let s = placed.s_start + placed.curve.arc_length_to(p.u);
-        self.projection_with_s(seg, p, s, x, y)
+        self.projection_with_s(seg, p, tangent, s, x, y)
     }
 
-    /// The projection at the curve point `p` of segment `seg`, at path arc length `s` m.
-    fn projection_with_s(&self, seg: usize, p: &CurvePoint<S>, s: S, x: S, y: S) -> Projection<S> {
-        let (sin, cos) = p.theta.sin_cos();
+    /// The projection at the curve point `p` of segment `seg` (dp/du there: `tangent`), at path
+    /// arc length `s` m.
+    fn projection_with_s(
+        &self,
+        seg: usize,
+        p: &CurvePoint<S>,
+        tangent: (S, S),
+        s: S,
+        x: S,
+        y: S,
+    ) -> Projection<S> {
+        // The signed offset is the cross product of the unit tangent dp/du / |dp/du| with the
+        // query's offset: no sin_cos of the heading. A zero speed (excluded by validation)
+        // leaves it 0.
+        let (dx, dy) = tangent;
+        let cross = dx * (y - p.y) - dy * (x - p.x);
+        let offset = if p.speed > S::zero() {
+            cross / p.speed
+        } else {
+            S::zero()
+        };
         Projection {
             point: path_point(p, s),
             segment: seg,
             u: p.u,
-            offset: cos * (y - p.y) - sin * (x - p.x),
+            offset,
             dcurvature_ds: p.dcurvature_ds,
         }
     }

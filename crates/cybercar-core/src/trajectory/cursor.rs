@@ -88,6 +88,15 @@ impl<'a, S: Real> TrajectoryCursor<'a, S> {
         self.traj.sample_segment(k, t)
     }
 
+    /// [`sample`](Self::sample) and (sin, cos) of the sample's heading `pose.theta`, from the
+    /// curve's unit tangent (equal to `pose.theta.sin_cos()` to an ulp or two): what a tracking
+    /// law rotates its error by, without a sin_cos call.
+    #[inline]
+    pub fn sample_with_heading(&mut self, t: S) -> (RefSample<S>, (S, S)) {
+        let k = self.segment_at(t);
+        self.traj.sample_segment_with_heading(k, t)
+    }
+
     /// Arc length, speed, acceleration and jerk at `t`, s: equal to [`TrajectoryRef::motion`].
     #[inline]
     pub fn motion(&mut self, t: S) -> Motion<S> {

@@ -35,6 +35,9 @@ pub struct Bicycle {
     /// The wheel angle whose tangent is cached, rad, and that tangent.
     tan_angle: f64,
     tan_value: f64,
+    /// (sin, cos) of the heading q[2], computed once at the end of a step: the next step's
+    /// first RK4 stage and the control law both read it.
+    heading_trig: (f64, f64),
 }
 
 impl Bicycle {
@@ -62,6 +65,7 @@ impl Bicycle {
             speed_cmd: 0.0,
             tan_angle: 0.0,
             tan_value: 0.0,
+            heading_trig: (0.0, 1.0),
         })
     }
 
@@ -74,6 +78,7 @@ impl Bicycle {
         self.tan_angle = self.act.steering();
         self.tan_value = self.tan_angle.tan();
         self.yaw_rate = speed * self.tan_value / self.wheelbase;
+        self.heading_trig = self.q[2].sin_cos();
     }
 
     /// Advances one control period with the commands held (steering rad, speed m/s), after
@@ -85,7 +90,7 @@ impl Bicycle {
         self.speed_cmd = vc;
         // One division per step instead of one per RK4 stage.
         let inv_l = 1.0 / self.wheelbase;
-        for _ in 0..self.substeps {
+        for sub in 0..self.substeps {
             let st = self.act.advance(sc, vc);
             let v = st.speed;
             // tan of the wheel angle at the three RK4 instants: from the cached start value by the
@@ -116,7 +121,12 @@ impl Bicycle {
             self.tan_value = tan[2];
             // One sincos per sub-step: the stages' headings differ from the start by ~omega h.
             let theta0 = self.q[2];
-            let (s0, c0) = theta0.sin_cos();
+            // The heading's sin and cos at a step's start are the last step's end values.
+            let (s0, c0) = if sub == 0 {
+                self.heading_trig
+            } else {
+                theta0.sin_cos()
+            };
             self.q = rk4(self.q, self.h, |k, q| {
                 let d = q[2] - theta0;
                 // The first stage is at theta0 itself (d = 0 exactly), where rotate would return
@@ -132,6 +142,21 @@ impl Bicycle {
             });
         }
         self.yaw_rate = self.act.speed() * self.tan_value * inv_l;
+        self.heading_trig = self.q[2].sin_cos();
+    }
+
+    /// (sin, cos) of the heading, as [`pose`](Self::pose)`().theta.sin_cos()` gives them (to the
+    /// last bit of the platform's sin_cos, which reduces the unwrapped angle).
+    #[inline]
+    pub fn heading_trig(&self) -> (f64, f64) {
+        self.heading_trig
+    }
+
+    /// tan of the actual wheel angle [`steering`](Self::steering) (the integrator's own, carried
+    /// by the addition formula between steps: within 1e-14 relative of a fresh tan).
+    #[inline]
+    pub fn tan_steering(&self) -> f64 {
+        self.tan_value
     }
 
     /// Pose with heading wrapped to (-pi, pi].
@@ -208,6 +233,32 @@ mod tests {
             assert!((d - r).abs() < 1e-8, "radius {d} vs {r}");
         }
         assert!((car.accel_lat() - 1.0 / r).abs() < 1e-9);
+    }
+
+    #[test]
+    fn cached_heading_trig_and_steering_tangent_match_fresh_ones() {
+        for substeps in [1, 3] {
+            let mut car = Bicycle::new(2.0, ActuatorConfig::default(), 1e-3, substeps).unwrap();
+            car.reset(Pose::new(1.0, 2.0, 3.0), 2.0, 0.1);
+            let mut worst = (0.0f64, 0.0f64);
+            for k in 0..20_000 {
+                // Steering swings over +-0.6 rad (steps above SMALL_ANGLE at the start), so the
+                // heading wraps several times.
+                car.step(0.6 * (k as f64 * 2e-3).sin(), 3.0);
+                let (s, c) = car.heading_trig();
+                let (s1, c1) = car.pose().theta.sin_cos();
+                worst.0 = worst.0.max((s - s1).abs()).max((c - c1).abs());
+                let t = car.steering().tan();
+                worst.1 = worst
+                    .1
+                    .max((car.tan_steering() - t).abs() / t.abs().max(1.0));
+            }
+            eprintln!("substeps {substeps}: trig {:e}, tan {:e}", worst.0, worst.1);
+            // sin_cos of the unwrapped and of the wrapped heading: a few ulps apart. The tangent
+            // is carried by the addition formula (tan_shift, below 1e-14 relative a step).
+            assert!(worst.0 < 1e-15, "substeps {substeps}: trig {:e}", worst.0);
+            assert!(worst.1 < 1e-13, "substeps {substeps}: tan {:e}", worst.1);
+        }
     }
 
     #[test]
