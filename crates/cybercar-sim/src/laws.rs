@@ -11,10 +11,10 @@ use cybercar_core::control::{
     control_point, CascadeOuter, CascadeOuterInput, CascadeOuterOutput, Cmsmc, CmsmcConfig,
     CmsmcInput, CmsmcOutput, ConfigError, Headings, PathFollowingConfig, PathFollowingInput,
     PathFollowingOutput, PathFollowingSmc, PolarConfig, PolarInput, PolarOutput, PolarSmc,
-    SteeringTrig, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig, TrackingInput,
-    TrackingOutput, TrackingSmc, TrackingTrig,
+    SteeringTrig, StepTrig, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig,
+    TrackingInput, TrackingOutput, TrackingSmc,
 };
-use cybercar_core::path::ClosestPointTracker;
+use cybercar_core::path::{ClosestPointTracker, Projection};
 use cybercar_core::{Pose, RefSample};
 
 use crate::error::SimError;
@@ -71,20 +71,6 @@ macro_rules! logged_terms {
     };
 }
 
-/// Sines, cosines and the tangent of one step that the loop already has: the reference heading's
-/// from the path tangent, the measured heading's and the wheel angle's from the plant's
-/// integrator (recomputed only when the measured heading carries noise). A law reads them
-/// instead of calling sin_cos or tan on the same angles again.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepTrig {
-    /// (sin, cos) of the reference heading `reference.pose.theta`.
-    pub reference_heading: (f64, f64),
-    /// (sin, cos) of the measured heading `pose.theta`.
-    pub heading: (f64, f64),
-    /// tan of the measured wheel angle `steering`.
-    pub tan_steering: f64,
-}
-
 /// What a car law reads each step.
 #[derive(Clone, Copy, Debug)]
 pub struct CarLawInput {
@@ -100,8 +86,11 @@ pub struct CarLawInput {
     pub steering: f64,
     /// Control period, s.
     pub dt: f64,
-    /// The step's sin, cos and tan values of the angles above.
-    pub trig: StepTrig,
+    /// Sines, cosines and the tangent the loop already has: (sin, cos) of the reference heading
+    /// (from the path tangent) as the desired one, of the measured heading (from the plant's
+    /// integrator, recomputed only when the heading measurement is noisy), and tan of the
+    /// measured wheel angle. A law reads them instead of calling sin_cos or tan again.
+    pub trig: StepTrig<f64>,
 }
 
 /// What a car law commands.
@@ -137,6 +126,12 @@ pub trait CarLaw: core::fmt::Debug {
     /// Where the metrics measure the error (default: against the trajectory).
     fn metric_frame(&self) -> MetricFrame {
         MetricFrame::Trajectory
+    }
+    /// For a law in the [`MetricFrame::Path`] frame that projects the measured control point
+    /// onto the path itself: that projection after the last step. Without measurement noise it is
+    /// the projection the metrics need, so they take it instead of searching again.
+    fn control_point_projection(&self) -> Option<&Projection<f64>> {
+        None
     }
 }
 
@@ -214,13 +209,6 @@ impl CarLaw for TrackingLaw {
 
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
-        let trig = TrackingTrig {
-            headings: Headings {
-                desired: i.trig.reference_heading,
-                actual: i.trig.heading,
-            },
-            tan_steering: i.trig.tan_steering,
-        };
         let o = self.0.step_with(
             &TrackingInput {
                 reference: i.reference,
@@ -228,7 +216,7 @@ impl CarLaw for TrackingLaw {
                 speed: i.speed,
                 steering: i.steering,
             },
-            &trig,
+            &i.trig,
             i.dt,
         );
         CarCommand {
@@ -310,9 +298,18 @@ impl CarLaw for PathFollowingLaw<'_> {
 
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
-        let cp = control_point(&i.pose, self.look_ahead);
-        let point = self.tracker.update(cp.x, cp.y);
-        let o = self.smc.step(
+        // The control point (Eq. 31) from the measured heading's sin and cos the loop has.
+        let (sin, cos) = i.trig.headings.actual;
+        let l = self.look_ahead;
+        let point = self.tracker.update(i.pose.x + l * cos, i.pose.y + l * sin);
+        let trig = StepTrig {
+            headings: Headings {
+                desired: self.tracker.last().heading_trig,
+                actual: i.trig.headings.actual,
+            },
+            tan_steering: i.trig.tan_steering,
+        };
+        let o = self.smc.step_with(
             &PathFollowingInput {
                 point,
                 pose: i.pose,
@@ -320,6 +317,7 @@ impl CarLaw for PathFollowingLaw<'_> {
                 steering: i.steering,
                 accel: i.reference.accel_long,
             },
+            &trig,
             i.dt,
         );
         CarCommand {
@@ -333,6 +331,10 @@ impl CarLaw for PathFollowingLaw<'_> {
         MetricFrame::Path {
             look_ahead: self.look_ahead,
         }
+    }
+
+    fn control_point_projection(&self) -> Option<&Projection<f64>> {
+        Some(self.tracker.last())
     }
 }
 

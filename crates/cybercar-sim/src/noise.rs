@@ -158,6 +158,12 @@ impl InputNoise {
         self.current
     }
 
+    /// Whether any measurement carries noise (else the measured pose is the true one).
+    #[inline]
+    pub fn measurement_on(&self) -> bool {
+        self.pos_std != 0.0 || self.heading_std != 0.0
+    }
+
     /// Whether the measured heading carries noise (else it is the true one, bit for bit).
     #[inline]
     pub fn heading_noise_on(&self) -> bool {

@@ -9,15 +9,14 @@
 //! received), `/errors` (the metric errors, on the true state), `/controller` (the law's terms).
 //! Metrics are computed on the true state, at every control step, whatever the log decimation.
 
-use cybercar_core::control::{control_point, relative_pose_rotated};
+use cybercar_core::control::{control_point, relative_pose_rotated, Headings, StepTrig};
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::trajectory::TrajectoryCursor;
 use cybercar_core::{wrap_angle, Pose};
 
 use crate::error::SimError;
 use crate::laws::{
-    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, StepTrig,
-    MAX_TERMS,
+    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, MAX_TERMS,
 };
 use crate::log::{Channel, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
@@ -159,6 +158,9 @@ enum Rig<'p> {
         /// Metric projection of the control point onto the path (path following only),
         /// independent of the law's own.
         tracker: Option<ClosestPointTracker<'p, f64>>,
+        /// The metrics take the law's projection of the control point (it projects the true
+        /// control point: no measurement noise) instead of `tracker`'s.
+        share_projection: bool,
         /// Metric projection of the rear axle (path following only).
         rear: Option<ClosestPointTracker<'p, f64>>,
         /// Look-ahead of the control point, m.
@@ -285,6 +287,11 @@ impl<'p> Simulation<'p> {
                 t.relocate(cp.x, cp.y);
                 t
             });
+            // Without measurement noise the law projects the true control point: the metrics
+            // reuse its projection (one closest-point search a step, not two).
+            let share_projection = path_following
+                && !noise.measurement_on()
+                && law.control_point_projection().is_some();
             let rear = path_following.then(|| {
                 let mut t = plan.tracker();
                 t.relocate(start_pose.x, start_pose.y);
@@ -295,6 +302,7 @@ impl<'p> Simulation<'p> {
                     plant,
                     law,
                     tracker,
+                    share_projection,
                     rear,
                     look_ahead,
                 },
@@ -393,6 +401,7 @@ impl<'p> Simulation<'p> {
                 plant,
                 law,
                 tracker,
+                share_projection,
                 rear,
                 look_ahead,
             } => match self.cursor.as_mut() {
@@ -401,6 +410,7 @@ impl<'p> Simulation<'p> {
                         plant,
                         law: law.as_mut(),
                         tracker: tracker.as_mut(),
+                        share_projection: *share_projection,
                         rear: rear.as_mut(),
                         look_ahead: *look_ahead,
                     };
@@ -474,6 +484,7 @@ struct CarStep<'a, 'p> {
     plant: &'a mut Bicycle,
     law: &'a mut (dyn CarLaw + 'p),
     tracker: Option<&'a mut ClosestPointTracker<'p, f64>>,
+    share_projection: bool,
     rear: Option<&'a mut ClosestPointTracker<'p, f64>>,
     look_ahead: f64,
 }
@@ -495,11 +506,13 @@ impl CarStep<'_, '_> {
         let (mx, my, mth) = io.noise.measurement();
         let meas = Pose::new(pose.x + mx, pose.y + my, wrap_angle(pose.theta + mth));
         let trig = StepTrig {
-            reference_heading: ref_trig,
-            heading: if io.noise.heading_noise_on() {
-                meas.theta.sin_cos()
-            } else {
-                plant.heading_trig()
+            headings: Headings {
+                desired: ref_trig,
+                actual: if io.noise.heading_noise_on() {
+                    meas.theta.sin_cos()
+                } else {
+                    plant.heading_trig()
+                },
             },
             tan_steering: plant.tan_steering(),
         };
@@ -524,14 +537,26 @@ impl CarStep<'_, '_> {
         let (mut ye_rear, mut the_rear) = (None, None);
         let (xe, ye, the) = match self.tracker.as_deref_mut() {
             Some(tr) => {
-                // No sin/cos for a control point that is the rear axle (x + 0 cos = x).
-                let p = if self.look_ahead == 0.0 {
-                    tr.update(pose.x, pose.y)
+                let shared = if self.share_projection {
+                    self.law.control_point_projection().copied()
                 } else {
-                    let cp = control_point(&pose, self.look_ahead);
-                    tr.update(cp.x, cp.y)
+                    None
                 };
-                let off = tr.last().offset;
+                let proj = match shared {
+                    Some(p) => p,
+                    None => {
+                        // No sin/cos for a control point that is the rear axle (x + 0 cos = x).
+                        if self.look_ahead == 0.0 {
+                            tr.update(pose.x, pose.y);
+                        } else {
+                            let (s, c) = plant.heading_trig();
+                            let l = self.look_ahead;
+                            tr.update(pose.x + l * c, pose.y + l * s);
+                        }
+                        *tr.last()
+                    }
+                };
+                let (p, off) = (proj.point, proj.offset);
                 let the = wrap_angle(pose.theta - p.pose.theta);
                 if self.look_ahead == 0.0 {
                     // Without look-ahead the control point is the rear axle: the rear tracker

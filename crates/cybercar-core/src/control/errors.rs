@@ -110,6 +110,34 @@ impl<S: Real> Headings<S> {
     }
 }
 
+/// Trigonometric values of one step that the caller already has, so a law's `step_with`
+/// ([`TrackingSmc::step_with`](super::TrackingSmc::step_with),
+/// [`PathFollowingSmc::step_with`](super::PathFollowingSmc::step_with)) calls no sin, cos or
+/// tan of its own: a trajectory sampler reads the reference heading's off the path tangent
+/// ([`TrajectoryCursor::sample_with_heading`](crate::trajectory::TrajectoryCursor::sample_with_heading)),
+/// the closest-point tracker the path point's
+/// ([`Projection::heading_trig`](crate::path::Projection::heading_trig)), a plant integrator the
+/// vehicle's off its state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTrig<S> {
+    /// (sin, cos) of the desired heading (the reference's, or the closest path point's) and of
+    /// the measured heading (the input pose's).
+    pub headings: Headings<S>,
+    /// tan of the measured wheel angle (a law computes its own when the angle is beyond its
+    /// steering limit and it uses the clamped one).
+    pub tan_steering: S,
+}
+
+impl<S: Real> StepTrig<S> {
+    /// All three from the scalar's own functions.
+    pub fn of(desired: &Pose<S>, actual: &Pose<S>, steering: S) -> Self {
+        StepTrig {
+            headings: Headings::of(desired, actual),
+            tan_steering: steering.tan(),
+        }
+    }
+}
+
 /// Eq. 13 without the rates: `actual` expressed in `desired`'s frame, (x_e, y_e) in m and
 /// theta_e = theta_actual - theta_desired wrapped to (-pi, pi], rad.
 #[inline]
@@ -172,14 +200,67 @@ impl<S: Real> PathDeviation<S> {
         w_r: S,
         path_rotation: bool,
     ) -> Self {
+        let trig = Headings::of(&point.pose, actual);
+        let theta = wrap_angle(actual.theta - point.pose.theta);
+        let trig_e = theta.sin_cos();
+        Self::from_parts(
+            point,
+            actual,
+            &trig,
+            trig_e,
+            look_ahead,
+            v_r,
+            w_r,
+            path_rotation,
+        )
+    }
+
+    /// [`PathDeviation::new`] from the sines and cosines the caller has (the path tangent's, e.g.
+    /// [`Projection::heading_trig`](crate::path::Projection::heading_trig), and the vehicle's),
+    /// theta_e's by the angle-difference formulas; also returns (sin, cos) of theta_e.
+    #[inline]
+    pub fn from_headings(
+        point: &PathPoint<S>,
+        actual: &Pose<S>,
+        trig: &Headings<S>,
+        look_ahead: S,
+        v_r: S,
+        w_r: S,
+        path_rotation: bool,
+    ) -> (Self, (S, S)) {
+        let ((sd, cd), (sa, ca)) = (trig.desired, trig.actual);
+        let trig_e = (sa * cd - ca * sd, ca * cd + sa * sd);
+        let e = Self::from_parts(
+            point,
+            actual,
+            trig,
+            trig_e,
+            look_ahead,
+            v_r,
+            w_r,
+            path_rotation,
+        );
+        (e, trig_e)
+    }
+
+    #[inline]
+    fn from_parts(
+        point: &PathPoint<S>,
+        actual: &Pose<S>,
+        trig: &Headings<S>,
+        trig_e: (S, S),
+        look_ahead: S,
+        v_r: S,
+        w_r: S,
+        path_rotation: bool,
+    ) -> Self {
         let desired = &point.pose;
-        let (sin_d, cos_d) = desired.theta.sin_cos();
-        let (sin_r, cos_r) = actual.theta.sin_cos();
+        let ((sin_d, cos_d), (sin_r, cos_r)) = (trig.desired, trig.actual);
         let dx = actual.x - desired.x + look_ahead * cos_r;
         let dy = actual.y - desired.y + look_ahead * sin_r;
         let y = -sin_d * dx + cos_d * dy;
         let theta = wrap_angle(actual.theta - desired.theta);
-        let (sin_e, cos_e) = theta.sin_cos();
+        let (sin_e, cos_e) = trig_e;
         let y_dot = v_r * sin_e + look_ahead * w_r * cos_e;
         let tangential = v_r * cos_e - look_ahead * w_r * sin_e;
         let kappa = point.curvature;

@@ -44,7 +44,8 @@ pub use cmsmc::{
 };
 pub use config::{CarLimits, ConfigError};
 pub use errors::{
-    control_point, relative_pose, relative_pose_rotated, Headings, PathDeviation, TrackingDeviation,
+    control_point, relative_pose, relative_pose_rotated, Headings, PathDeviation, StepTrig,
+    TrackingDeviation,
 };
 pub use kanayama::{Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput};
 pub use longitudinal::{
@@ -60,6 +61,4 @@ pub use pure_pursuit::{PurePursuit, PurePursuitConfig, PurePursuitInput, PurePur
 pub use reaching::{Reaching, ReachingGains, ReachingLaw};
 pub use stanley::{Stanley, StanleyConfig, StanleyInput, StanleyOutput};
 pub use switching::{Switch, Switching};
-pub use tracking::{
-    TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState, TrackingTrig,
-};
+pub use tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState};

@@ -45,7 +45,7 @@
 //! claimed.
 
 use super::config::{non_negative, positive, CarLimits, ConfigError, Limits};
-use super::errors::{bicycle_turn_rate, PathDeviation};
+use super::errors::{PathDeviation, StepTrig};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
 use crate::reference::{PathPoint, Pose};
@@ -222,6 +222,30 @@ impl<S: Real> PathFollowingSmc<S> {
 
     /// One control period of `dt` s. Never fails; allocation-free.
     pub fn step(&mut self, input: &PathFollowingInput<S>, dt: S) -> PathFollowingOutput<S> {
+        self.step_inner(input, None, dt)
+    }
+
+    /// [`step`](Self::step) with the step's sines, cosines and tangent given (`trig`: the
+    /// closest path point's heading as the desired one, the measured heading, tan of the measured
+    /// wheel angle): the same law, theta_e's sin and cos by products. Agrees with
+    /// [`step`](Self::step) to rounding.
+    #[inline]
+    pub fn step_with(
+        &mut self,
+        input: &PathFollowingInput<S>,
+        trig: &StepTrig<S>,
+        dt: S,
+    ) -> PathFollowingOutput<S> {
+        self.step_inner(input, Some(trig), dt)
+    }
+
+    #[inline(always)]
+    fn step_inner(
+        &mut self,
+        input: &PathFollowingInput<S>,
+        trig: Option<&StepTrig<S>>,
+        dt: S,
+    ) -> PathFollowingOutput<S> {
         if !self.state.initialized {
             self.reset(input.steering);
         }
@@ -229,16 +253,34 @@ impl<S: Real> PathFollowingSmc<S> {
         let v = input.speed;
         let a = input.accel;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
-        let w_r = bicycle_turn_rate(v, phi_r, self.inv_wheelbase);
-        let e = PathDeviation::new(
-            &input.point,
-            &input.pose,
-            self.look_ahead,
-            v,
-            w_r,
-            self.path_rotation,
-        );
-        let (sin_e, cos_e) = e.theta.sin_cos();
+        // Eq. 12: w_r = v_r tan(phi_r) / l.
+        let tan_phi = match trig {
+            Some(t) if phi_r == input.steering => t.tan_steering,
+            _ => phi_r.tan(),
+        };
+        let w_r = v * tan_phi * self.inv_wheelbase;
+        let (e, (sin_e, cos_e)) = match trig {
+            Some(t) => PathDeviation::from_headings(
+                &input.point,
+                &input.pose,
+                &t.headings,
+                self.look_ahead,
+                v,
+                w_r,
+                self.path_rotation,
+            ),
+            None => {
+                let e = PathDeviation::new(
+                    &input.point,
+                    &input.pose,
+                    self.look_ahead,
+                    v,
+                    w_r,
+                    self.path_rotation,
+                );
+                (e, e.theta.sin_cos())
+            }
+        };
         let sw_y = self.surface.apply(e.y);
         let slope_term = self.k0 * self.surface.slope(e.y) * e.y_dot * e.theta;
         let s = e.y_dot + self.k * e.y + self.k0 * sw_y * e.theta;
@@ -288,11 +330,9 @@ impl<S: Real> PathFollowingSmc<S> {
         let law_switching = reach * inv_div;
         let turn_accel = law_equivalent + law_switching;
         let cos_phi = phi_r.cos();
-        let rate_law = (turn_accel - a * phi_r.tan() * self.inv_wheelbase)
-            * self.wheelbase
-            * cos_phi
-            * cos_phi
-            / v_div;
+        let rate_law =
+            (turn_accel - a * tan_phi * self.inv_wheelbase) * self.wheelbase * cos_phi * cos_phi
+                / v_div;
         // Below twice the speed floor, relax towards the feed-forward angle (the atan only then).
         let (steering_feedforward, relax) = if law_weight < S::one() {
             let feedforward = (self.wheelbase * input.point.curvature).atan();

@@ -54,7 +54,7 @@
 //!   [speed_min, speed_max]. The measured steering angle is clamped to +-steering_max before tan().
 
 use super::config::{non_negative, positive, CarLimits, ConfigError, Limits};
-use super::errors::{Headings, TrackingDeviation};
+use super::errors::{StepTrig, TrackingDeviation};
 use super::reaching::{Reaching, ReachingGains, ReachingLaw};
 use super::switching::{Switch, Switching};
 use crate::reference::{Pose, RefSample};
@@ -142,30 +142,6 @@ pub struct TrackingInput<S> {
     pub speed: S,
     /// Measured front-wheel angle phi_r, rad.
     pub steering: S,
-}
-
-/// Trigonometric values of one step that the caller already has, so
-/// [`TrackingSmc::step_with`] calls no sin, cos or tan of its own: a trajectory sampler reads
-/// the reference heading's off the path tangent
-/// ([`TrajectoryCursor::sample_with_heading`](crate::trajectory::TrajectoryCursor::sample_with_heading)),
-/// a plant integrator the vehicle's off its state.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrackingTrig<S> {
-    /// (sin, cos) of the reference heading and of the measured heading (`input.pose.theta`).
-    pub headings: Headings<S>,
-    /// tan of the measured wheel angle `input.steering` (the law computes its own when the
-    /// angle is beyond its steering limit and it uses the clamped one).
-    pub tan_steering: S,
-}
-
-impl<S: Real> TrackingTrig<S> {
-    /// All three from the scalar's own functions.
-    pub fn of(input: &TrackingInput<S>) -> Self {
-        TrackingTrig {
-            headings: Headings::of(&input.reference.pose, &input.pose),
-            tan_steering: input.steering.tan(),
-        }
-    }
 }
 
 /// One step's result, term by term.
@@ -257,7 +233,7 @@ impl<S: Real> TrackingSmc<S> {
     pub fn step_with(
         &mut self,
         input: &TrackingInput<S>,
-        trig: &TrackingTrig<S>,
+        trig: &StepTrig<S>,
         dt: S,
     ) -> TrackingOutput<S> {
         self.step_inner(input, Some(trig), dt)
@@ -267,7 +243,7 @@ impl<S: Real> TrackingSmc<S> {
     fn step_inner(
         &mut self,
         input: &TrackingInput<S>,
-        trig: Option<&TrackingTrig<S>>,
+        trig: Option<&StepTrig<S>>,
         dt: S,
     ) -> TrackingOutput<S> {
         if !self.state.initialized {

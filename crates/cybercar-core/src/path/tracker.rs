@@ -18,6 +18,9 @@ pub struct Projection<S> {
     pub offset: S,
     /// d(curvature)/ds at the point, 1/m^2.
     pub dcurvature_ds: S,
+    /// (sin, cos) of the path tangent's heading `point.pose.theta`, from the unit tangent (no
+    /// sin_cos call; equal to `point.pose.theta.sin_cos()` to a few ulps).
+    pub heading_trig: (S, S),
 }
 
 /// Finds the point of a path closest to a moving query point (the vehicle's control point).
@@ -353,21 +356,22 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         y: S,
     ) -> Projection<S> {
         // The signed offset is the cross product of the unit tangent dp/du / |dp/du| with the
-        // query's offset: no sin_cos of the heading. A zero speed (excluded by validation)
-        // leaves it 0.
+        // query's offset: no sin_cos of the heading (but for a zero speed, which validated
+        // segments exclude).
         let (dx, dy) = tangent;
-        let cross = dx * (y - p.y) - dy * (x - p.x);
-        let offset = if p.speed > S::zero() {
-            cross / p.speed
+        let (sin, cos) = if p.speed > S::zero() {
+            let inv = S::one() / p.speed;
+            (dy * inv, dx * inv)
         } else {
-            S::zero()
+            p.theta.sin_cos()
         };
         Projection {
             point: path_point(p, s),
             segment: seg,
             u: p.u,
-            offset,
+            offset: cos * (y - p.y) - sin * (x - p.x),
             dcurvature_ds: p.dcurvature_ds,
+            heading_trig: (sin, cos),
         }
     }
 }
