@@ -26,7 +26,9 @@ pub struct Projection<S> {
 /// Finds the point of a path closest to a moving query point (the vehicle's control point).
 ///
 /// Each [`update`](Self::update) is warm-started: while the query has moved less than a quarter of
-/// the current segment since the last update, Newton's iteration on (p(u) - q) . p'(u) = 0 starts
+/// the current segment since the last update, one Halley step on (p(u) - q) . p'(u) = 0 from the
+/// foot point the last move predicts (u + last du) is accepted when it is shorter than 1e-5 in u
+/// (cubic convergence: what a smoothly moving query takes); otherwise Newton's iteration starts
 /// at the last foot point (it may step onto a neighbouring segment), with no scan at all; it
 /// falls back to [`update_scan`](Self::update_scan) after a larger move or where Newton does not
 /// converge on a locally convex distance. `update_scan` looks at the segment of the last match and
