@@ -188,7 +188,9 @@ impl Axis {
             inv_dt: 1.0 / dt,
         }
     }
-    #[inline]
+    // Forced: the optimiser kept it out of line, and inlining it into the loop measured 7 %
+    // off a closed-loop step (issue 14).
+    #[inline(always)]
     fn add(&mut self, a: f64, in_window: bool) {
         if let Some(w) = &mut self.wd {
             self.weighted.add(w.step(a), in_window);
@@ -281,7 +283,9 @@ impl MetricsAccumulator {
     }
 
     /// Adds one control step. Allocation-free (the history is preallocated).
-    #[inline]
+    // Forced: the optimiser kept it out of line, and inlining it into the loop measured 7 %
+    // off a closed-loop step (issue 14).
+    #[inline(always)]
     pub fn add(&mut self, s: &StepSample) {
         if self.t0.is_none() {
             self.t0 = Some(s.t);

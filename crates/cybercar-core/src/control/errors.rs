@@ -66,10 +66,7 @@ impl<S: Real> TrackingDeviation<S> {
         w_r: S,
     ) -> (Self, S, S) {
         let rel = relative_pose_rotated(desired, trig.desired, actual);
-        let ((sd, cd), (sa, ca)) = (trig.desired, trig.actual);
-        // theta_e = theta_actual - theta_desired (its 2 pi wrap changes neither sin nor cos).
-        let trig_e = (sa * cd - ca * sd, ca * cd + sa * sd);
-        Self::from_parts(rel, trig_e, v_d, w_d, v_r, w_r)
+        Self::from_parts(rel, trig.difference(), v_d, w_d, v_r, w_r)
     }
 
     #[inline]
@@ -107,6 +104,14 @@ impl<S: Real> Headings<S> {
             desired: desired.theta.sin_cos(),
             actual: actual.theta.sin_cos(),
         }
+    }
+
+    /// (sin, cos) of theta_e = theta_actual - theta_desired by the angle-difference formulas
+    /// (theta_e's 2 pi wrap changes neither).
+    #[inline]
+    pub fn difference(&self) -> (S, S) {
+        let ((sd, cd), (sa, ca)) = (self.desired, self.actual);
+        (sa * cd - ca * sd, ca * cd + sa * sd)
     }
 }
 
@@ -228,8 +233,7 @@ impl<S: Real> PathDeviation<S> {
         w_r: S,
         path_rotation: bool,
     ) -> (Self, (S, S)) {
-        let ((sd, cd), (sa, ca)) = (trig.desired, trig.actual);
-        let trig_e = (sa * cd - ca * sd, ca * cd + sa * sd);
+        let trig_e = trig.difference();
         let e = Self::from_parts(
             point,
             actual,

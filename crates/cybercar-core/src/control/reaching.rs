@@ -107,7 +107,9 @@ pub struct Reaching<S> {
 
 impl<S: Real> Reaching<S> {
     /// The prescribed ds/dt at `s`.
-    #[inline]
+    // Forced: the optimiser kept it out of line, and inlining it into the loop measured 7 %
+    // off a closed-loop step (issue 14).
+    #[inline(always)]
     pub fn rate(&self, s: S) -> S {
         match self.kind {
             Kind::Constant => -self.p * self.switch.apply(s),
