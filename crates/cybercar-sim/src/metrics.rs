@@ -188,7 +188,7 @@ impl Axis {
             inv_dt: 1.0 / dt,
         }
     }
-    // Forced: the optimiser kept it out of line, and inlining it into the loop measured 7 %
+    // Forced: the optimiser kept it out of line, and inlining it into the loop measured about 6 %
     // off a closed-loop step (issue 14).
     #[inline(always)]
     fn add(&mut self, a: f64, in_window: bool) {
@@ -283,7 +283,7 @@ impl MetricsAccumulator {
     }
 
     /// Adds one control step. Allocation-free (the history is preallocated).
-    // Forced: the optimiser kept it out of line, and inlining it into the loop measured 7 %
+    // Forced: the optimiser kept it out of line, and inlining it into the loop measured about 6 %
     // off a closed-loop step (issue 14).
     #[inline(always)]
     pub fn add(&mut self, s: &StepSample) {
