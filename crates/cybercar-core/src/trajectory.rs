@@ -301,14 +301,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
             return (RefSample::default(), (S::zero(), S::one()));
         };
         let u = curve.u_at_arc_length_approx(m.s);
-        let (p, (dx, dy)) = curve.eval_with_tangent(u);
-        // Validated segments have |dp/du| > 0; the guard keeps a degenerate one finite.
-        let heading = if p.speed > S::zero() {
-            let inv = S::one() / p.speed;
-            (dy * inv, dx * inv)
-        } else {
-            p.theta.sin_cos()
-        };
+        let (p, heading) = curve.eval_with_heading(u);
         let k_ds = p.dcurvature_ds;
         let sample = RefSample {
             t,

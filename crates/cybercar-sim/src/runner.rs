@@ -155,12 +155,9 @@ enum Rig<'p> {
     Car {
         plant: Bicycle,
         law: Box<dyn CarLaw + 'p>,
-        /// Metric projection of the control point onto the path (path following only),
-        /// independent of the law's own.
-        tracker: Option<ClosestPointTracker<'p, f64>>,
-        /// The metrics take the law's projection of the control point (it projects the true
-        /// control point: no measurement noise) instead of `tracker`'s.
-        share_projection: bool,
+        /// Where the metrics get the control point's projection onto the path (path following
+        /// only).
+        control_point: Option<ControlPointMetric<'p>>,
         /// Metric projection of the rear axle (path following only).
         rear: Option<ClosestPointTracker<'p, f64>>,
         /// Look-ahead of the control point, m.
@@ -282,16 +279,17 @@ impl<'p> Simulation<'p> {
                 MetricFrame::Path { look_ahead } => (true, look_ahead),
             };
             let cp = control_point(&start_pose, look_ahead);
-            let tracker = path_following.then(|| {
-                let mut t = plan.tracker();
-                t.relocate(cp.x, cp.y);
-                t
-            });
             // Without measurement noise the law projects the true control point: the metrics
             // reuse its projection (one closest-point search a step, not two).
-            let share_projection = path_following
-                && !noise.measurement_on()
-                && law.control_point_projection().is_some();
+            let control_point = path_following.then(|| {
+                if !noise.measurement_on() && law.control_point_projection().is_some() {
+                    ControlPointMetric::Law
+                } else {
+                    let mut t = plan.tracker();
+                    t.relocate(cp.x, cp.y);
+                    ControlPointMetric::Own(t)
+                }
+            });
             let rear = path_following.then(|| {
                 let mut t = plan.tracker();
                 t.relocate(start_pose.x, start_pose.y);
@@ -301,8 +299,7 @@ impl<'p> Simulation<'p> {
                 Rig::Car {
                     plant,
                     law,
-                    tracker,
-                    share_projection,
+                    control_point,
                     rear,
                     look_ahead,
                 },
@@ -400,8 +397,7 @@ impl<'p> Simulation<'p> {
             Rig::Car {
                 plant,
                 law,
-                tracker,
-                share_projection,
+                control_point,
                 rear,
                 look_ahead,
             } => match self.cursor.as_mut() {
@@ -409,8 +405,7 @@ impl<'p> Simulation<'p> {
                     let mut car = CarStep {
                         plant,
                         law: law.as_mut(),
-                        tracker: tracker.as_mut(),
-                        share_projection: *share_projection,
+                        control_point: control_point.as_mut(),
                         rear: rear.as_mut(),
                         look_ahead: *look_ahead,
                     };
@@ -479,12 +474,21 @@ impl<'p> Simulation<'p> {
     }
 }
 
+/// Where a path-following run's metrics project the true control point onto the path.
+#[derive(Debug)]
+enum ControlPointMetric<'p> {
+    /// The law's own projection of the measured control point, which is the true one when
+    /// nothing is measured with noise.
+    Law,
+    /// A tracker of the metrics' own.
+    Own(ClosestPointTracker<'p, f64>),
+}
+
 /// The car's part of a step: plant, law and the metric projections.
 struct CarStep<'a, 'p> {
     plant: &'a mut Bicycle,
     law: &'a mut (dyn CarLaw + 'p),
-    tracker: Option<&'a mut ClosestPointTracker<'p, f64>>,
-    share_projection: bool,
+    control_point: Option<&'a mut ControlPointMetric<'p>>,
     rear: Option<&'a mut ClosestPointTracker<'p, f64>>,
     look_ahead: f64,
 }
@@ -535,16 +539,16 @@ impl CarStep<'_, '_> {
         // Eq. 29 / 31 at the control point against its closest path point (path following,
         // as Table 4 reports them), plus the rear axle's distance to the path.
         let (mut ye_rear, mut the_rear) = (None, None);
-        let (xe, ye, the) = match self.tracker.as_deref_mut() {
-            Some(tr) => {
-                let shared = if self.share_projection {
-                    self.law.control_point_projection().copied()
-                } else {
-                    None
-                };
-                let proj = match shared {
-                    Some(p) => p,
-                    None => {
+        let (xe, ye, the) = match self.control_point.as_deref_mut() {
+            Some(metric) => {
+                let proj = match metric {
+                    // Chosen at build only for a law that has one.
+                    ControlPointMetric::Law => self
+                        .law
+                        .control_point_projection()
+                        .copied()
+                        .unwrap_or_default(),
+                    ControlPointMetric::Own(tr) => {
                         // No sin/cos for a control point that is the rear axle (x + 0 cos = x).
                         if self.look_ahead == 0.0 {
                             tr.update(pose.x, pose.y);

@@ -47,9 +47,8 @@ impl<S: Real> TrackingDeviation<S> {
         v_r: S,
         w_r: S,
     ) -> (Self, S, S) {
-        let Pose { x, y, theta } = relative_pose(desired, actual);
-        let (sin_e, cos_e) = theta.sin_cos();
-        Self::from_parts(Pose { x, y, theta }, (sin_e, cos_e), v_d, w_d, v_r, w_r)
+        let rel = relative_pose(desired, actual);
+        Self::from_parts(rel, rel.theta.sin_cos(), v_d, w_d, v_r, w_r)
     }
 
     /// [`with_trig`](Self::with_trig) from trigonometric values the caller has: `trig` holds
@@ -205,14 +204,25 @@ impl<S: Real> PathDeviation<S> {
         w_r: S,
         path_rotation: bool,
     ) -> Self {
+        Self::with_trig(point, actual, look_ahead, v_r, w_r, path_rotation).0
+    }
+
+    /// [`PathDeviation::new`], also returning (sin, cos) of theta_e, which the laws need too.
+    #[inline]
+    pub fn with_trig(
+        point: &PathPoint<S>,
+        actual: &Pose<S>,
+        look_ahead: S,
+        v_r: S,
+        w_r: S,
+        path_rotation: bool,
+    ) -> (Self, (S, S)) {
         let trig = Headings::of(&point.pose, actual);
-        let theta = wrap_angle(actual.theta - point.pose.theta);
-        let trig_e = theta.sin_cos();
         Self::from_parts(
             point,
             actual,
             &trig,
-            trig_e,
+            |theta_e| theta_e.sin_cos(),
             look_ahead,
             v_r,
             w_r,
@@ -220,9 +230,9 @@ impl<S: Real> PathDeviation<S> {
         )
     }
 
-    /// [`PathDeviation::new`] from the sines and cosines the caller has (the path tangent's, e.g.
-    /// [`Projection::heading_trig`](crate::path::Projection::heading_trig), and the vehicle's),
-    /// theta_e's by the angle-difference formulas; also returns (sin, cos) of theta_e.
+    /// [`PathDeviation::with_trig`] from the sines and cosines the caller has (the path
+    /// tangent's, e.g. [`Projection::heading_trig`](crate::path::Projection::heading_trig), and
+    /// the vehicle's), theta_e's by the angle-difference formulas.
     #[inline]
     pub fn from_headings(
         point: &PathPoint<S>,
@@ -233,38 +243,38 @@ impl<S: Real> PathDeviation<S> {
         w_r: S,
         path_rotation: bool,
     ) -> (Self, (S, S)) {
-        let trig_e = trig.difference();
-        let e = Self::from_parts(
+        Self::from_parts(
             point,
             actual,
             trig,
-            trig_e,
+            |_| trig.difference(),
             look_ahead,
             v_r,
             w_r,
             path_rotation,
-        );
-        (e, trig_e)
+        )
     }
 
+    /// Eq. 29 / 31 with the headings' sines and cosines given and theta_e's from `trig_e`
+    /// (called with theta_e); returns them with the deviation.
     #[inline]
     fn from_parts(
         point: &PathPoint<S>,
         actual: &Pose<S>,
         trig: &Headings<S>,
-        trig_e: (S, S),
+        trig_e: impl FnOnce(S) -> (S, S),
         look_ahead: S,
         v_r: S,
         w_r: S,
         path_rotation: bool,
-    ) -> Self {
+    ) -> (Self, (S, S)) {
         let desired = &point.pose;
         let ((sin_d, cos_d), (sin_r, cos_r)) = (trig.desired, trig.actual);
         let dx = actual.x - desired.x + look_ahead * cos_r;
         let dy = actual.y - desired.y + look_ahead * sin_r;
         let y = -sin_d * dx + cos_d * dy;
         let theta = wrap_angle(actual.theta - desired.theta);
-        let (sin_e, cos_e) = trig_e;
+        let (sin_e, cos_e) = trig_e(theta);
         let y_dot = v_r * sin_e + look_ahead * w_r * cos_e;
         let tangential = v_r * cos_e - look_ahead * w_r * sin_e;
         let kappa = point.curvature;
@@ -275,13 +285,14 @@ impl<S: Real> PathDeviation<S> {
         } else {
             S::zero()
         };
-        PathDeviation {
+        let e = PathDeviation {
             y,
             theta,
             y_dot,
             theta_dot: w_r - path_rate,
             s_dot,
-        }
+        };
+        (e, (sin_e, cos_e))
     }
 }
 

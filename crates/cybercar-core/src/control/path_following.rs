@@ -269,17 +269,14 @@ impl<S: Real> PathFollowingSmc<S> {
                 w_r,
                 self.path_rotation,
             ),
-            None => {
-                let e = PathDeviation::new(
-                    &input.point,
-                    &input.pose,
-                    self.look_ahead,
-                    v,
-                    w_r,
-                    self.path_rotation,
-                );
-                (e, e.theta.sin_cos())
-            }
+            None => PathDeviation::with_trig(
+                &input.point,
+                &input.pose,
+                self.look_ahead,
+                v,
+                w_r,
+                self.path_rotation,
+            ),
         };
         let sw_y = self.surface.apply(e.y);
         let slope_term = self.k0 * self.surface.slope(e.y) * e.y_dot * e.theta;

@@ -295,13 +295,14 @@ impl<S: Real> QuinticSegment<S> {
     /// Everything at u: position, heading, curvature, d(curvature)/du and ds/du.
     #[inline]
     pub fn eval(&self, u: S) -> CurvePoint<S> {
-        self.eval_with_tangent(u).0
+        self.eval_with_heading(u).0
     }
 
-    /// [`eval`](Self::eval) and dp/du at u (m): the unit tangent is dp/du / speed, for a caller
-    /// that needs sin and cos of the heading without a sin_cos call.
+    /// [`eval`](Self::eval) and (sin, cos) of the heading, read off the unit tangent
+    /// dp/du / |dp/du| (no sin_cos call; equal to `theta.sin_cos()` to an ulp or two). A zero
+    /// speed, which validated segments exclude, falls back to sin_cos.
     #[inline]
-    pub fn eval_with_tangent(&self, u: S) -> (CurvePoint<S>, (S, S)) {
+    pub fn eval_with_heading(&self, u: S) -> (CurvePoint<S>, (S, S)) {
         let (dx, ddx, dddx) = derivs(&self.cx, u);
         let (dy, ddy, dddy) = derivs(&self.cy, u);
         let sq = dx * dx + dy * dy;
@@ -333,7 +334,13 @@ impl<S: Real> QuinticSegment<S> {
             dcurvature_ds,
             speed,
         };
-        (point, (dx, dy))
+        let heading = if speed > zero {
+            let inv = S::one() / speed;
+            (dy * inv, dx * inv)
+        } else {
+            point.theta.sin_cos()
+        };
+        (point, heading)
     }
 
     /// Position and the first three derivatives at u: (p, p', p'', p''') in m (one Horner pass

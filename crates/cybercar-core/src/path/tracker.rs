@@ -114,8 +114,8 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         self.last_query = None;
         self.last_du = S::zero();
         if let Some(first) = self.segments.first() {
-            let (p, tangent) = first.curve.eval_with_tangent(S::zero());
-            self.last = self.projection_at(0, &p, tangent, p.x, p.y);
+            let (p, heading) = first.curve.eval_with_heading(S::zero());
+            self.last = self.projection_at(0, &p, heading, p.x, p.y);
             self.last_speed = p.speed;
         }
     }
@@ -228,13 +228,13 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
 
     /// The projection at (segment, u) for the query (x, y), stored as the last one.
     fn finish(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
-        let (p, tangent) = self.segments[seg].curve.eval_with_tangent(u);
+        let (p, heading) = self.segments[seg].curve.eval_with_heading(u);
         self.last_du = if seg == self.last.segment {
             u - self.last.u
         } else {
             S::zero()
         };
-        self.last = self.projection_at(seg, &p, tangent, x, y);
+        self.last = self.projection_at(seg, &p, heading, x, y);
         self.last_speed = p.speed;
         self.last.point
     }
@@ -256,7 +256,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         let s0 = self.last.point.s - placed.s_start;
         let half = du * S::from_f64(0.5);
         let mid = u0 + half;
-        let (p, tangent) = c.eval_with_tangent(u);
+        let (p, heading) = c.eval_with_heading(u);
         let ds = if du.abs() <= S::from_f64(SIMPSON_REACH) {
             du * S::from_f64(1.0 / 6.0)
                 * (self.last_speed + S::from_f64(4.0) * c.speed(mid) + p.speed)
@@ -265,7 +265,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             half * (S::from_f64(5.0 / 9.0) * (c.speed(mid - node) + c.speed(mid + node))
                 + S::from_f64(8.0 / 9.0) * c.speed(mid))
         };
-        self.last = self.projection_with_s(seg, &p, tangent, placed.s_start + (s0 + ds), x, y);
+        self.last = self.projection_with_s(seg, &p, heading, placed.s_start + (s0 + ds), x, y);
         self.last_du = du;
         self.last_speed = p.speed;
         self.last.point
@@ -337,36 +337,28 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         &self,
         seg: usize,
         p: &CurvePoint<S>,
-        tangent: (S, S),
+        heading: (S, S),
         x: S,
         y: S,
     ) -> Projection<S> {
         let placed = &self.segments[seg];
         let s = placed.s_start + placed.curve.arc_length_to(p.u);
-        self.projection_with_s(seg, p, tangent, s, x, y)
+        self.projection_with_s(seg, p, heading, s, x, y)
     }
 
-    /// The projection at the curve point `p` of segment `seg` (dp/du there: `tangent`), at path
-    /// arc length `s` m.
+    /// The projection at the curve point `p` of segment `seg` ((sin, cos) of its heading:
+    /// `heading`), at path arc length `s` m.
     fn projection_with_s(
         &self,
         seg: usize,
         p: &CurvePoint<S>,
-        tangent: (S, S),
+        heading: (S, S),
         s: S,
         x: S,
         y: S,
     ) -> Projection<S> {
-        // The signed offset is the cross product of the unit tangent dp/du / |dp/du| with the
-        // query's offset: no sin_cos of the heading (but for a zero speed, which validated
-        // segments exclude).
-        let (dx, dy) = tangent;
-        let (sin, cos) = if p.speed > S::zero() {
-            let inv = S::one() / p.speed;
-            (dy * inv, dx * inv)
-        } else {
-            p.theta.sin_cos()
-        };
+        // The signed offset: the unit tangent crossed with the query's offset.
+        let (sin, cos) = heading;
         Projection {
             point: path_point(p, s),
             segment: seg,
