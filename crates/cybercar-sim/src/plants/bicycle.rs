@@ -35,10 +35,18 @@ pub struct Bicycle {
     /// The wheel angle whose tangent is cached, rad, and that tangent.
     tan_angle: f64,
     tan_value: f64,
-    /// (sin, cos) of the heading q[2], computed once at the end of a step: the next step's
+    /// (sin, cos) of the heading q[2] at the end of the last sub-step: the next sub-step's
     /// first RK4 stage and the control law both read it.
     heading_trig: (f64, f64),
+    /// Sub-steps left before `heading_trig` is taken afresh from sin_cos instead of carried by
+    /// the addition formula.
+    trig_resync_in: u32,
 }
+
+/// Sub-steps between fresh sin_cos calls for the carried heading trig. Each carried sub-step
+/// rounds sin and cos by about an ulp (the series' remainder is below 4e-17); a random walk of
+/// 1024 of them stays below ~1e-14, and the call costs a tenth of a step when paid every step.
+const TRIG_RESYNC_SUBSTEPS: u32 = 1024;
 
 impl Bicycle {
     /// A bicycle of wheelbase `wheelbase_m` for control period `period_s` split into `substeps`.
@@ -66,6 +74,7 @@ impl Bicycle {
             tan_angle: 0.0,
             tan_value: 0.0,
             heading_trig: (0.0, 1.0),
+            trig_resync_in: 0,
         })
     }
 
@@ -79,6 +88,7 @@ impl Bicycle {
         self.tan_value = self.tan_angle.tan();
         self.yaw_rate = speed * self.tan_value / self.wheelbase;
         self.heading_trig = self.q[2].sin_cos();
+        self.trig_resync_in = TRIG_RESYNC_SUBSTEPS;
     }
 
     /// Advances one control period with the commands held (steering rad, speed m/s), after
@@ -90,7 +100,7 @@ impl Bicycle {
         self.speed_cmd = vc;
         // One division per step instead of one per RK4 stage.
         let inv_l = 1.0 / self.wheelbase;
-        for sub in 0..self.substeps {
+        for _ in 0..self.substeps {
             let st = self.act.advance(sc, vc);
             let v = st.speed;
             // tan of the wheel angle at the three RK4 instants: from the cached start value by the
@@ -119,14 +129,11 @@ impl Bicycle {
             let tan = [t0, shift(st.steering[1]), shift(st.steering[2])];
             self.tan_angle = st.steering[2];
             self.tan_value = tan[2];
-            // One sincos per sub-step: the stages' headings differ from the start by ~omega h.
+            // The stages' headings differ from the start by ~omega h: their sin and cos come
+            // from the start's by the addition formula, and so do the end's (carried to the next
+            // sub-step and read by the law), with a fresh sin_cos every TRIG_RESYNC_SUBSTEPS.
             let theta0 = self.q[2];
-            // The heading's sin and cos at a step's start are the last step's end values.
-            let (s0, c0) = if sub == 0 {
-                self.heading_trig
-            } else {
-                theta0.sin_cos()
-            };
+            let (s0, c0) = self.heading_trig;
             self.q = rk4(self.q, self.h, |k, q| {
                 let d = q[2] - theta0;
                 // The first stage is at theta0 itself (d = 0 exactly), where rotate would return
@@ -140,13 +147,21 @@ impl Bicycle {
                 };
                 [v[k] * c, v[k] * s, v[k] * tan[k] * inv_l]
             });
+            let turned = self.q[2] - theta0;
+            self.trig_resync_in = self.trig_resync_in.saturating_sub(1);
+            self.heading_trig = if self.trig_resync_in > 0 && turned.abs() <= SMALL_ANGLE {
+                rotate(s0, c0, turned)
+            } else {
+                self.trig_resync_in = TRIG_RESYNC_SUBSTEPS;
+                self.q[2].sin_cos()
+            };
         }
         self.yaw_rate = self.act.speed() * self.tan_value * inv_l;
-        self.heading_trig = self.q[2].sin_cos();
     }
 
-    /// (sin, cos) of the heading, as [`pose`](Self::pose)`().theta.sin_cos()` gives them (to the
-    /// last bit of the platform's sin_cos, which reduces the unwrapped angle).
+    /// (sin, cos) of the heading, as [`pose`](Self::pose)`().theta.sin_cos()` gives them to
+    /// about 1e-14: carried from sub-step to sub-step by the addition formula and taken afresh
+    /// from sin_cos every 1024 sub-steps or after a turn of more than 0.05 rad.
     #[inline]
     pub fn heading_trig(&self) -> (f64, f64) {
         self.heading_trig
@@ -254,9 +269,11 @@ mod tests {
                     .max((car.tan_steering() - t).abs() / t.abs().max(1.0));
             }
             eprintln!("substeps {substeps}: trig {:e}, tan {:e}", worst.0, worst.1);
-            // sin_cos of the unwrapped and of the wrapped heading: a few ulps apart. The tangent
-            // is carried by the addition formula (tan_shift, below 1e-14 relative a step).
-            assert!(worst.0 < 1e-15, "substeps {substeps}: trig {:e}", worst.0);
+            // Both are carried by the addition formulas. The heading's sin and cos round by about
+            // an ulp (1.1e-16) a sub-step and start afresh every TRIG_RESYNC_SUBSTEPS: at worst
+            // 1024 ulps in a row, 1.1e-13 (measured: a random walk, ~5e-15). The tangent moves by
+            // tan_shift, below 1e-14 relative a step.
+            assert!(worst.0 < 1.2e-13, "substeps {substeps}: trig {:e}", worst.0);
             assert!(worst.1 < 1e-13, "substeps {substeps}: tan {:e}", worst.1);
         }
     }
