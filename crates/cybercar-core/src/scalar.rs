@@ -139,12 +139,13 @@ pub trait Real:
     /// `self` limited to `[lo, hi]` (a NaN becomes `lo`, so a limit never lets a NaN through).
     #[inline]
     fn clamp(self, lo: Self, hi: Self) -> Self {
-        if self > hi {
-            hi
-        } else if self >= lo {
-            self
+        // A max then a min, each of the form x86's maxsd / minsd compute (one instruction each,
+        // no branch); a NaN fails the first comparison and becomes lo, which the second keeps.
+        let at_least_lo = if self > lo { self } else { lo };
+        if at_least_lo < hi {
+            at_least_lo
         } else {
-            lo
+            hi
         }
     }
     /// -1, 0 or 1 (the mathematical sgn, with sgn(0) = 0).
@@ -722,6 +723,20 @@ mod tests {
     #[test]
     fn clamp_maps_nan_to_low_bound() {
         assert_eq!(f64::NAN.clamp_real(-1.0, 1.0), -1.0);
+        // Everything else as f64::clamp.
+        for x in [
+            f64::NEG_INFINITY,
+            -2.0,
+            -1.0,
+            -0.5,
+            0.0,
+            0.25,
+            1.0,
+            3.0,
+            f64::INFINITY,
+        ] {
+            assert_eq!(x.clamp_real(-1.0, 1.0), x.clamp(-1.0, 1.0), "{x}");
+        }
     }
 
     trait ClampReal {

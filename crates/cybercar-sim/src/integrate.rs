@@ -63,12 +63,12 @@ impl Zoh1 {
 /// `x` limited to `[lo, hi]`; unlike `f64::clamp`, a NaN becomes `lo`, so no limit lets a NaN through.
 #[inline]
 pub fn limit(x: f64, lo: f64, hi: f64) -> f64 {
-    if x > hi {
-        hi
-    } else if x >= lo {
-        x
+    // maxsd then minsd (see cybercar_core's Real::clamp): the NaN becomes lo at the first.
+    let at_least_lo = if x > lo { x } else { lo };
+    if at_least_lo < hi {
+        at_least_lo
     } else {
-        lo
+        hi
     }
 }
 
