@@ -167,6 +167,20 @@ impl Real for f64 {
         v
     }
     #[inline]
+    fn floor_index(self, max: usize) -> usize {
+        // The default's logic through i64: x86-64 converts f64 <-> i64 in one instruction each,
+        // but f64 <-> u64 in a sequence of six to ten (a sampler pays three of them a call).
+        // Tables are far shorter than 2^63, so the bound's conversion is exact where it matters.
+        let max_i = max.min(i64::MAX as usize) as i64;
+        if self >= max_i as f64 {
+            max
+        } else if self > 0.0 {
+            self as i64 as usize
+        } else {
+            0
+        }
+    }
+    #[inline]
     fn to_f64(self) -> f64 {
         self
     }
