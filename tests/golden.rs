@@ -165,3 +165,76 @@ fn table3_table4_and_agv_metrics_are_unchanged_to_1e_9() {
         golden.len()
     );
 }
+
+/// The largest change between two metric maps, absolute or relative above 1 (the golden test's
+/// measure), and the key it is at.
+fn largest_change(
+    a: &BTreeMap<String, Option<f64>>,
+    b: &BTreeMap<String, Option<f64>>,
+) -> (String, f64) {
+    let mut worst = (String::new(), 0.0f64);
+    for (k, v) in a {
+        if let (Some(x), Some(Some(y))) = (v, b.get(k)) {
+            let d = (x - y).abs() / x.abs().max(1.0);
+            if d > worst.1 {
+                worst = (k.clone(), d);
+            }
+        }
+    }
+    worst
+}
+
+/// Built-ins whose closed loop amplifies rounding: the cascade's encoder quantisation turns a
+/// last-bit difference into a different torque step, and from there a different trajectory.
+const CHAOTIC: [&str; 1] = ["agv-cascade"];
+
+/// What makes 1e-9 the right guard: a change of rounding size (here a plant parameter moved by a
+/// relative 1e-15, a few ulps) moves every built-in's metrics by far less (measured: at most
+/// 2.1e-14, solea-b), so a change above 1e-9 is a change of the model, not of rounding.
+/// Except the cascade, where the same perturbation moves its largest lateral jerk by 19 %: for it the
+/// golden entry holds only while its loop's arithmetic (reference sampling included) stays the
+/// same to the last bit, and the performance work keeps it so.
+#[test]
+fn rounding_sized_changes_stay_far_below_the_tolerance() {
+    const NUDGE: f64 = 1e-15;
+    let results: Vec<(String, (String, f64))> = std::thread::scope(|scope| {
+        let handles: Vec<_> = builtin_names()
+            .map(|name| {
+                scope.spawn(move || {
+                    let mut sc = Scenario::builtin(name).expect("built-in loads");
+                    sc.log_decimation = sc.log_decimation.max(100);
+                    let base = runner::run(&sc).expect("built-in runs").metrics;
+                    if let Some(car) = sc.car.as_mut() {
+                        car.speed_time_constant_s *= 1.0 + NUDGE;
+                    }
+                    if let Some(agv) = sc.agv.as_mut() {
+                        agv.mass_kg *= 1.0 + NUDGE;
+                    }
+                    let nudged = runner::run(&sc).expect("nudged built-in runs").metrics;
+                    (name.to_string(), largest_change(&base, &nudged))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("run thread"))
+            .collect()
+    });
+    assert!(results.len() >= 12, "{} built-ins", results.len());
+    for (name, (key, change)) in results {
+        eprintln!("{name}: largest change {change:e} ({key})");
+        if CHAOTIC.contains(&name.as_str()) {
+            // Stated so that a cascade made robust shows up here (and can join the others).
+            assert!(
+                change > TOL,
+                "{name} no longer amplifies rounding: {change:e} ({key})"
+            );
+        } else {
+            // 1000x below the tolerance, 50x above the largest change measured.
+            assert!(
+                change < 1e-3 * TOL,
+                "{name}: a 1e-15 nudge moved {key} by {change:e}"
+            );
+        }
+    }
+}
