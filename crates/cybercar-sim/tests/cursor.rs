@@ -3,6 +3,7 @@
 //! closest point agrees with the local-scan one.
 
 use cybercar_core::RefSample;
+use cybercar_sim::paths::builtin_path_names;
 use cybercar_sim::plan::Plan;
 use cybercar_sim::scenario::builtin_names;
 use cybercar_sim::Scenario;
@@ -114,15 +115,30 @@ fn cursor_handles_times_outside_and_nan_like_random_access() {
     }
 }
 
+/// solea-d's plan on each built-in waypoint set (the Solea path and the comparison paths).
+fn path_plans() -> Vec<(&'static str, Plan)> {
+    let base = Scenario::builtin("solea-d").unwrap();
+    let out: Vec<_> = builtin_path_names()
+        .map(|name| {
+            let mut sc = base.clone();
+            sc.path.as_mut().expect("solea-d has a path").builtin = Some(name.to_string());
+            (name, Plan::for_scenario(&sc).unwrap().expect("a path"))
+        })
+        .collect();
+    assert!(out.len() >= 4, "built-in paths: {}", out.len());
+    out
+}
+
 #[test]
 fn warm_started_closest_point_matches_the_local_scan_on_every_builtin_path() {
-    for (name, _, plan) in plans() {
+    for (name, plan) in path_plans() {
         let path = plan.trajectory().path();
         let (mut warm, mut scan) = (plan.tracker(), plan.tracker());
         // A control point 5 mm further along each step (5 m/s at 1 kHz) wobbling up to 0.5 m
         // either side with a 7 m wavelength: a car weaving about its path.
         let mut s = 0.0;
         let mut worst = 0.0f64;
+        let mut worst_theta = 0.0f64;
         let mut steps = 0u32;
         while s < path.length() + 0.5 {
             let p = path.point_at(s.min(path.length()));
@@ -137,16 +153,23 @@ fn warm_started_closest_point_matches_the_local_scan_on_every_builtin_path() {
                 a.pose.y - b.pose.y,
                 a.s - b.s,
                 la.offset - lb.offset,
-                a.pose.theta - b.pose.theta,
             ] {
                 worst = worst.max(d.abs());
             }
+            // The warm path carries the heading angle from the last foot point (no atan2), and
+            // never to the other side of the +-pi cut (so no wrapping here).
+            worst_theta = worst_theta.max((a.pose.theta - b.pose.theta).abs());
             s += 0.005;
             steps += 1;
         }
         // Issue 14: the same foot point as the scan within 1e-9 m (both stop Newton at a step
         // below 1e-12 in u; the curves are tens of metres long at most).
+        eprintln!("{name}: {worst:e} m, {worst_theta:e} rad over {steps} steps");
         assert!(worst < 1e-9, "{name}: {worst} m over {steps} steps");
+        assert!(
+            worst_theta < 1e-9,
+            "{name}: {worst_theta} rad over {steps} steps"
+        );
     }
 }
 

@@ -303,6 +303,18 @@ impl<S: Real> QuinticSegment<S> {
     /// speed, which validated segments exclude, falls back to sin_cos.
     #[inline]
     pub fn eval_with_heading(&self, u: S) -> (CurvePoint<S>, (S, S)) {
+        self.eval_with_heading_from(u, |_| None)
+    }
+
+    /// [`eval_with_heading`](Self::eval_with_heading) for a caller that can carry the heading
+    /// angle from a nearby point: `carried` gets (sin, cos) of the heading from the unit tangent
+    /// and returns the angle, rad, or `None` for atan2 of the tangent.
+    #[inline]
+    pub fn eval_with_heading_from(
+        &self,
+        u: S,
+        carried: impl FnOnce((S, S)) -> Option<S>,
+    ) -> (CurvePoint<S>, (S, S)) {
         let (dx, ddx, dddx) = derivs(&self.cx, u);
         let (dy, ddy, dddy) = derivs(&self.cy, u);
         let sq = dx * dx + dy * dy;
@@ -324,21 +336,23 @@ impl<S: Real> QuinticSegment<S> {
         } else {
             (zero, zero, zero)
         };
+        let (theta, heading) = if speed > zero {
+            let inv = S::one() / speed;
+            let heading = (dy * inv, dx * inv);
+            (carried(heading).unwrap_or_else(|| dy.atan2(dx)), heading)
+        } else {
+            let theta = dy.atan2(dx);
+            (theta, theta.sin_cos())
+        };
         let point = CurvePoint {
             u,
             x: horner(&self.cx, u),
             y: horner(&self.cy, u),
-            theta: dy.atan2(dx),
+            theta,
             curvature,
             dcurvature_du,
             dcurvature_ds,
             speed,
-        };
-        let heading = if speed > zero {
-            let inv = S::one() / speed;
-            (dy * inv, dx * inv)
-        } else {
-            point.theta.sin_cos()
         };
         (point, heading)
     }

@@ -256,7 +256,8 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         let s0 = self.last.point.s - placed.s_start;
         let half = du * S::from_f64(0.5);
         let mid = u0 + half;
-        let (p, heading) = c.eval_with_heading(u);
+        let last = (self.last.point.pose.theta, self.last.heading_trig);
+        let (p, heading) = c.eval_with_heading_from(u, |to| turned_heading(last.0, last.1, to));
         let ds = if du.abs() <= S::from_f64(SIMPSON_REACH) {
             du * S::from_f64(1.0 / 6.0)
                 * (self.last_speed + S::from_f64(4.0) * c.speed(mid) + p.speed)
@@ -368,6 +369,40 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             heading_trig: (sin, cos),
         }
     }
+}
+
+/// Largest turn, rad (as its sine), that [`turned_heading`] carries a heading across.
+const CARRY_TURN: f64 = 1.0 / 64.0;
+
+/// Within this of +-pi (rad) the heading comes from atan2, not carried: both sides of the cut
+/// are the same direction, and atan2's choice is the one every other path point makes.
+const BRANCH_CUT_MARGIN: f64 = 1e-6;
+
+/// The heading angle (rad, in (-pi, pi)) of the unit tangent `to` = (sin, cos), from the angle
+/// `from` of a nearby unit tangent `from_trig`: `from` plus the turn between the two, whose sine
+/// is their cross product, by the arcsine series (no atan2: it was a sixth of a warm update).
+/// `None` past [`CARRY_TURN`], for a turn of more than a right angle, or near the +-pi cut
+/// ([`BRANCH_CUT_MARGIN`]). The series' remainder
+/// (35/1152 x^9) is below 6e-19 rad at the limit; the products round by ~2e-16 rad a call, a random
+/// walk that restarts at atan2 on every cold evaluation (segment change, scan).
+#[inline]
+fn turned_heading<S: Real>(from: S, from_trig: (S, S), to: (S, S)) -> Option<S> {
+    let (s0, c0) = from_trig;
+    let (s1, c1) = to;
+    let sin_turn = c0 * s1 - s0 * c1;
+    let cos_turn = c0 * c1 + s0 * s1;
+    let limit = S::from_f64(CARRY_TURN);
+    // False for a NaN as well.
+    if !(cos_turn > S::zero() && sin_turn.abs() <= limit) {
+        return None;
+    }
+    let x2 = sin_turn * sin_turn;
+    let f = S::from_f64;
+    let turn =
+        sin_turn * (S::one() + x2 * (f(1.0 / 6.0) + x2 * (f(3.0 / 40.0) + x2 * f(15.0 / 336.0))));
+    let theta = from + turn;
+    // Near +-pi atan2 decides, so the carried angle never lands on the other side of the cut.
+    (theta.abs() < S::pi() - S::from_f64(BRANCH_CUT_MARGIN)).then_some(theta)
 }
 
 #[inline]
