@@ -309,7 +309,9 @@ impl<S: Real> QuinticSegment<S> {
     /// [`eval_with_heading`](Self::eval_with_heading) for a caller that can carry the heading
     /// angle from a nearby point: `carried` gets (sin, cos) of the heading from the unit tangent
     /// and returns the angle, rad, or `None` for atan2 of the tangent.
-    #[inline]
+    // Forced: as a generic over the closure the optimiser kept it out of line in the sampler
+    // (18 more instructions a closed-loop step, measured).
+    #[inline(always)]
     pub fn eval_with_heading_from(
         &self,
         u: S,
