@@ -228,6 +228,67 @@ impl WdFilter {
     }
 }
 
+/// Two signals (the two horizontal axes of a ride) through the same Wd weighting, each lane
+/// started at rest and stepped with exactly [`WdFilter::step`]'s arithmetic, so each lane's
+/// output is bit for bit that of a filter of its own. Both lanes at once go through packed
+/// (two-wide) instructions; a lane can also step alone. Allocation-free.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WdFilterPair {
+    /// (b0, b1, b2, a1, a2) of each section.
+    coefficients: [[f64; 5]; 3],
+    /// The sections' states z1, z2, by section and lane.
+    z1: [[f64; 2]; 3],
+    z2: [[f64; 2]; 3],
+    count: usize,
+}
+
+impl WdFilterPair {
+    /// Two lanes of `filter`'s weighting, both at rest.
+    pub fn new(filter: &WdFilter) -> Self {
+        let coefficients = filter.sections.map(|b| [b.b0, b.b1, b.b2, b.a1, b.a2]);
+        WdFilterPair {
+            coefficients,
+            z1: [[0.0; 2]; 3],
+            z2: [[0.0; 2]; 3],
+            count: filter.count.min(3),
+        }
+    }
+
+    /// One sample of each lane in, the weighted ones out.
+    #[inline]
+    pub fn step(&mut self, x: [f64; 2]) -> [f64; 2] {
+        let mut y = x;
+        for i in 0..self.count.min(3) {
+            let [b0, b1, b2, a1, a2] = self.coefficients[i];
+            let (z1, z2) = (self.z1[i], self.z2[i]);
+            let out = [b0 * y[0] + z1[0], b0 * y[1] + z1[1]];
+            self.z1[i] = [
+                b1 * y[0] - a1 * out[0] + z2[0],
+                b1 * y[1] - a1 * out[1] + z2[1],
+            ];
+            self.z2[i] = [b2 * y[0] - a2 * out[0], b2 * y[1] - a2 * out[1]];
+            y = out;
+        }
+        y
+    }
+
+    /// One sample of lane `lane` (0 or 1; any other steps lane 1) alone; the other lane keeps
+    /// its state.
+    #[inline]
+    pub fn step_lane(&mut self, lane: usize, x: f64) -> f64 {
+        let l = lane.min(1);
+        let mut y = x;
+        for i in 0..self.count.min(3) {
+            let [b0, b1, b2, a1, a2] = self.coefficients[i];
+            let out = b0 * y + self.z1[i][l];
+            self.z1[i][l] = b1 * y - a1 * out + self.z2[i][l];
+            self.z2[i][l] = b2 * y - a2 * out;
+            y = out;
+        }
+        y
+    }
+}
+
 /// ISO 2631-1 Annex C's reactions to an overall vibration total value (m/s^2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ComfortClass {
@@ -436,6 +497,44 @@ mod tests {
                 (got / want - 1.0).abs() < 0.01,
                 "{f} Hz at {t_s} s: {got} vs {want}"
             );
+        }
+    }
+
+    #[test]
+    fn pair_lanes_are_bit_identical_to_single_filters() {
+        for period in [1e-3, 0.01, 0.1] {
+            let f = WdFilter::new(period).unwrap();
+            let (mut a, mut b, mut pair) = (f, f, WdFilterPair::new(&f));
+            for k in 0..5000 {
+                let t = k as f64 * period;
+                let x = [
+                    (3.0 * t).sin() + 0.2 * (40.0 * t).cos(),
+                    (t * t).cos() - 0.5,
+                ];
+                // Every seventh sample steps lane 0 alone, every eleventh lane 1 alone.
+                let (ya, yb) = if k % 7 == 0 {
+                    (Some(pair.step_lane(0, x[0])), None)
+                } else if k % 11 == 0 {
+                    (None, Some(pair.step_lane(1, x[1])))
+                } else {
+                    let y = pair.step(x);
+                    (Some(y[0]), Some(y[1]))
+                };
+                if let Some(y) = ya {
+                    assert_eq!(
+                        y.to_bits(),
+                        a.step(x[0]).to_bits(),
+                        "lane 0, {period} s, k {k}"
+                    );
+                }
+                if let Some(y) = yb {
+                    assert_eq!(
+                        y.to_bits(),
+                        b.step(x[1]).to_bits(),
+                        "lane 1, {period} s, k {k}"
+                    );
+                }
+            }
         }
     }
 

@@ -37,6 +37,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::iso2631::{WdFilter, WdFilterPair};
+
 /// The Table 4 keys, in the paper's row order.
 pub const TABLE4_KEYS: [&str; 11] = [
     "max_longitudinal_error_m",
@@ -167,10 +169,9 @@ pub struct StepSample {
     pub theta_e_rear_axle: Option<f64>,
 }
 
-/// One axis' weighting and jerk state.
+/// One axis' weighted and jerk statistics (the weighting itself is the accumulator's pair filter).
 #[derive(Clone, Copy, Debug)]
 struct Axis {
-    wd: Option<crate::iso2631::WdFilter>,
     weighted: Stat,
     jerk: Stat,
     prev: Option<f64>,
@@ -180,8 +181,6 @@ struct Axis {
 impl Axis {
     fn new(dt: f64) -> Self {
         Axis {
-            // Periods the weighting cannot be built for (>= 0.25 s) leave the weighted rows null.
-            wd: crate::iso2631::WdFilter::new(dt).ok(),
             weighted: Stat::default(),
             jerk: Stat::default(),
             prev: None,
@@ -191,9 +190,9 @@ impl Axis {
     // Forced: the optimiser kept it out of line, and inlining it into the loop measured about 6 %
     // off a closed-loop step (issue 14).
     #[inline(always)]
-    fn add(&mut self, a: f64, in_window: bool) {
-        if let Some(w) = &mut self.wd {
-            self.weighted.add(w.step(a), in_window);
+    fn add(&mut self, a: f64, weighted: Option<f64>, in_window: bool) {
+        if let Some(w) = weighted {
+            self.weighted.add(w, in_window);
         }
         if let Some(p) = self.prev {
             self.jerk.add((a - p) * self.inv_dt, in_window);
@@ -217,6 +216,9 @@ pub struct MetricsAccumulator {
     ang_car: Stat,
     w_lat: Axis,
     w_long: Axis,
+    /// The Wd weighting of the lateral (lane 0) and longitudinal (lane 1) accelerations; `None`
+    /// for periods it cannot be built for (>= 0.25 s), which leave the weighted rows null.
+    wd: Option<WdFilterPair>,
     steer: Variation,
     speed: Variation,
     torque_r: Variation,
@@ -255,6 +257,7 @@ impl MetricsAccumulator {
             ang_car: Stat::default(),
             w_lat: Axis::new(dt),
             w_long: Axis::new(dt),
+            wd: WdFilter::new(dt).ok().map(|f| WdFilterPair::new(&f)),
             steer: Variation::default(),
             speed: Variation::default(),
             torque_r: Variation::default(),
@@ -314,13 +317,26 @@ impl MetricsAccumulator {
         if let Some(a) = s.theta_e_rear_axle {
             self.ang_car.add(a, w);
         }
+        // Both accelerations through the weighting at once when both are there (every run
+        // that has them), lane by lane otherwise.
+        let weighted = match (s.accel_lat, s.accel_long, self.wd.as_mut()) {
+            (Some(lat), Some(long), Some(f)) => {
+                let [wl, wg] = f.step([lat, long]);
+                (Some(wl), Some(wg))
+            }
+            (lat, long, Some(f)) => (
+                lat.map(|a| f.step_lane(0, a)),
+                long.map(|a| f.step_lane(1, a)),
+            ),
+            (_, _, None) => (None, None),
+        };
         if let Some(a) = s.accel_lat {
             self.a_lat.add(a, w);
-            self.w_lat.add(a, w);
+            self.w_lat.add(a, weighted.0, w);
         }
         if let Some(a) = s.accel_long {
             self.a_long.add(a, w);
-            self.w_long.add(a, w);
+            self.w_long.add(a, weighted.1, w);
         }
         if let Some(u) = s.steering_cmd {
             self.steer.add(u);
