@@ -13,7 +13,7 @@ use cybercar_core::{wrap_angle, Pose};
 
 use crate::actuators::{ActuatorConfig, Actuators};
 use crate::error::{positive, SimError};
-use crate::integrate::{rk4, rotate, tan_shift, SMALL_ANGLE};
+use crate::integrate::{rotate, tan_shift, SMALL_ANGLE};
 
 /// Default wheelbase, m. The paper does not give l. Fig. 9's steering peaks of about +-55 deg on the
 /// 2 m-radius quarter turns of the Solea path need atan(l * kappa_max) ~ 55 deg; the planned quintic
@@ -134,19 +134,33 @@ impl Bicycle {
             // sub-step and read by the law), with a fresh sin_cos every TRIG_RESYNC_SUBSTEPS.
             let theta0 = self.q[2];
             let (s0, c0) = self.heading_trig;
-            self.q = rk4(self.q, self.h, |k, q| {
-                let d = q[2] - theta0;
+            // Classical RK4 (the stage formulas and roundings of `integrate::rk4`, bit for bit),
+            // written out: theta' = v tan(phi) / l does not depend on the state, so the stage
+            // headings follow from the turn rates alone and the stages' positions are never
+            // formed.
+            let h = self.h;
+            let half = 0.5 * h;
+            let trig_at = |theta: f64| {
+                let d = theta - theta0;
                 // The first stage is at theta0 itself (d = 0 exactly), where rotate would return
                 // (s0, c0) exactly: skip it.
-                let (s, c) = if d == 0.0 {
+                if d == 0.0 {
                     (s0, c0)
                 } else if d.abs() <= SMALL_ANGLE {
                     rotate(s0, c0, d)
                 } else {
-                    q[2].sin_cos()
-                };
-                [v[k] * c, v[k] * s, v[k] * tan[k] * inv_l]
-            });
+                    theta.sin_cos()
+                }
+            };
+            let rates = |k: usize, (s, c): (f64, f64)| [v[k] * c, v[k] * s, v[k] * tan[k] * inv_l];
+            let k1 = rates(0, (s0, c0));
+            let k2 = rates(1, trig_at(theta0 + half * k1[2]));
+            let k3 = rates(1, trig_at(theta0 + half * k2[2]));
+            let k4 = rates(2, trig_at(theta0 + h * k3[2]));
+            let sixth = h / 6.0;
+            for (i, q) in self.q.iter_mut().enumerate() {
+                *q += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
             let turned = self.q[2] - theta0;
             self.trig_resync_in = self.trig_resync_in.saturating_sub(1);
             self.heading_trig = if self.trig_resync_in > 0 && turned.abs() <= SMALL_ANGLE {
