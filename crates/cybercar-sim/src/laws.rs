@@ -117,6 +117,17 @@ pub enum MetricFrame {
     },
 }
 
+/// What a car law reads of [`CarLawInput::reference`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReferenceUse {
+    /// Every field (the trajectory-tracking laws: the virtual car's pose, rates, curvature).
+    Full,
+    /// Only the motion along the path: `t`, `s`, `v` and `accel_long` (a law that takes its
+    /// geometry from the path itself). On the steps the loop does not log, the other fields are
+    /// NaN: the loop samples the trajectory's geometry only for the log.
+    Motion,
+}
+
 /// A control law for the car: reference and measurements in, speed and steering commands out.
 pub trait CarLaw: core::fmt::Debug {
     /// Names of the logged terms, in the order of [`CarCommand::terms`].
@@ -126,6 +137,10 @@ pub trait CarLaw: core::fmt::Debug {
     /// Where the metrics measure the error (default: against the trajectory).
     fn metric_frame(&self) -> MetricFrame {
         MetricFrame::Trajectory
+    }
+    /// What the law reads of the reference (default: all of it).
+    fn reference_use(&self) -> ReferenceUse {
+        ReferenceUse::Full
     }
     /// For a law in the [`MetricFrame::Path`] frame that projects the measured control point
     /// onto the path itself: that projection after the last step. Without measurement noise it is
@@ -331,6 +346,11 @@ impl CarLaw for PathFollowingLaw<'_> {
         MetricFrame::Path {
             look_ahead: self.look_ahead,
         }
+    }
+
+    fn reference_use(&self) -> ReferenceUse {
+        // The speed and acceleration of the profile; the geometry comes from the tracker.
+        ReferenceUse::Motion
     }
 
     fn control_point_projection(&self) -> Option<&Projection<f64>> {

@@ -11,12 +11,14 @@
 
 use cybercar_core::control::{control_point, relative_pose_rotated, Headings, StepTrig};
 use cybercar_core::path::ClosestPointTracker;
+use cybercar_core::profile::Motion;
 use cybercar_core::trajectory::TrajectoryCursor;
-use cybercar_core::{wrap_angle, Pose};
+use cybercar_core::{wrap_angle, Pose, RefSample};
 
 use crate::error::SimError;
 use crate::laws::{
-    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, MAX_TERMS,
+    agv_law, car_law, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame,
+    ReferenceUse, MAX_TERMS,
 };
 use crate::log::{Channel, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
@@ -162,6 +164,8 @@ enum Rig<'p> {
         rear: Option<ClosestPointTracker<'p, f64>>,
         /// Look-ahead of the control point, m.
         look_ahead: f64,
+        /// The law reads only the motion along the path ([`ReferenceUse::Motion`]).
+        motion_only: bool,
     },
     Agv {
         plant: Agv,
@@ -295,6 +299,7 @@ impl<'p> Simulation<'p> {
                 t.relocate(start_pose.x, start_pose.y);
                 t
             });
+            let motion_only = law.reference_use() == ReferenceUse::Motion;
             (
                 Rig::Car {
                     plant,
@@ -302,6 +307,7 @@ impl<'p> Simulation<'p> {
                     control_point,
                     rear,
                     look_ahead,
+                    motion_only,
                 },
                 ChannelBuf::new("/reference", CAR_REFERENCE, cap),
                 ChannelBuf::new("/state", CAR_STATE, cap),
@@ -400,6 +406,7 @@ impl<'p> Simulation<'p> {
                 control_point,
                 rear,
                 look_ahead,
+                motion_only,
             } => match self.cursor.as_mut() {
                 Some(plan) => {
                     let mut car = CarStep {
@@ -408,6 +415,7 @@ impl<'p> Simulation<'p> {
                         control_point: control_point.as_mut(),
                         rear: rear.as_mut(),
                         look_ahead: *look_ahead,
+                        motion_only: *motion_only,
                     };
                     car.step(plan, t, log_now, &mut self.io);
                     true
@@ -491,6 +499,28 @@ struct CarStep<'a, 'p> {
     control_point: Option<&'a mut ControlPointMetric<'p>>,
     rear: Option<&'a mut ClosestPointTracker<'p, f64>>,
     look_ahead: f64,
+    motion_only: bool,
+}
+
+/// The reference of a step a [`ReferenceUse::Motion`] law reads and the loop does not log: the
+/// profile's motion at `t` s (arc length, speed, acceleration: the bits the full sample has), the
+/// geometry NaN; and NaN for the heading's sin and cos.
+#[inline]
+fn motion_reference(t: f64, m: Motion<f64>) -> (RefSample<f64>, (f64, f64)) {
+    let nan = f64::NAN;
+    let sample = RefSample {
+        t,
+        s: m.s,
+        pose: Pose::new(nan, nan, nan),
+        v: m.v,
+        w: nan,
+        curvature: nan,
+        accel_long: m.a,
+        accel_lat: nan,
+        w_dot: nan,
+        steering: nan,
+    };
+    (sample, (nan, nan))
 }
 
 impl CarStep<'_, '_> {
@@ -504,7 +534,12 @@ impl CarStep<'_, '_> {
         io: &mut LoopIo,
     ) {
         let plant = &mut *self.plant;
-        let (r, ref_trig) = plan.sample_with_heading(t);
+        // A law that reads only the motion along the path gets the geometry on logged steps only.
+        let (r, ref_trig) = if self.motion_only && !log_now {
+            motion_reference(t, plan.motion(t))
+        } else {
+            plan.sample_with_heading(t)
+        };
         let pose = plant.pose();
         let (v, phi) = (plant.speed(), plant.steering());
         let (mx, my, mth) = io.noise.measurement();

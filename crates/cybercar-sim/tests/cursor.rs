@@ -192,3 +192,40 @@ fn heading_trig_from_the_tangent_matches_sin_cos_of_the_heading() {
         assert!(worst < 1e-15, "{name}: {worst:e}");
     }
 }
+
+#[test]
+fn path_following_gets_the_geometry_only_on_logged_steps_and_nothing_changes() {
+    // Path following reads only the profile's motion (ReferenceUse::Motion): the loop skips the
+    // trajectory's geometry on the steps it does not log. Logging every step (the geometry every
+    // step) must give the same metrics to the bit, and the same rows where both log.
+    for name in ["solea-d", "solea-f"] {
+        let sc = Scenario::builtin(name).unwrap();
+        assert!(sc.log_decimation > 1, "{name} logs every step");
+        let mut every = sc.clone();
+        every.log_decimation = 1;
+        let (a, b) = (
+            cybercar_sim::runner::run(&sc).unwrap(),
+            cybercar_sim::runner::run(&every).unwrap(),
+        );
+        let bits = |m: &std::collections::BTreeMap<String, Option<f64>>| {
+            m.iter()
+                .map(|(k, v)| (k.clone(), v.map(f64::to_bits)))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&a.metrics), bits(&b.metrics), "{name}");
+        let step = sc.log_decimation as usize;
+        for (ca, cb) in a.channels.iter().zip(&b.channels) {
+            for (col_a, col_b) in ca.data.iter().zip(&cb.data) {
+                for (k, v) in col_a.iter().enumerate() {
+                    assert!(v.is_finite(), "{name} {}: row {k} is {v}", ca.topic);
+                    assert_eq!(
+                        v.to_bits(),
+                        col_b[k * step].to_bits(),
+                        "{name} {}",
+                        ca.topic
+                    );
+                }
+            }
+        }
+    }
+}
