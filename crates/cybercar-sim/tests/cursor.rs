@@ -213,7 +213,7 @@ fn path_following_gets_the_geometry_only_on_logged_steps_and_nothing_changes() {
                 .collect::<Vec<_>>()
         };
         assert_eq!(bits(&a.metrics), bits(&b.metrics), "{name}");
-        let step = sc.log_decimation as usize;
+        let step = sc.log_decimation;
         for (ca, cb) in a.channels.iter().zip(&b.channels) {
             for (col_a, col_b) in ca.data.iter().zip(&cb.data) {
                 for (k, v) in col_a.iter().enumerate() {
