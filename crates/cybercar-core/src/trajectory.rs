@@ -297,6 +297,17 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// or two). (0, 1) for an empty trajectory.
     #[inline]
     pub(crate) fn sample_segment_with_heading(&self, k: usize, t: S) -> (RefSample<S>, (S, S)) {
+        self.sample_segment_parts::<true>(k, t)
+    }
+
+    /// [`sample_segment_with_heading`](Self::sample_segment_with_heading), with the steering
+    /// angle (its atan) only when `STEERING`.
+    #[inline(always)]
+    pub(crate) fn sample_segment_parts<const STEERING: bool>(
+        &self,
+        k: usize,
+        t: S,
+    ) -> (RefSample<S>, (S, S)) {
         let Some((m, curve, s0)) = self.local(k, t) else {
             return (RefSample::default(), (S::zero(), S::one()));
         };
@@ -314,7 +325,12 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
             accel_lat: p.curvature * m.v * m.v,
             // d/dt (v k(s)) = a k + v^2 dk/ds.
             w_dot: m.a * p.curvature + m.v * m.v * k_ds,
-            steering: (self.wheelbase * p.curvature).atan(),
+            steering: if STEERING {
+                (self.wheelbase * p.curvature).atan()
+            } else {
+                // NaN in floating point; fixed point, which has none, gets 0.
+                S::from_f64(f64::NAN)
+            },
         };
         (sample, heading)
     }

@@ -76,7 +76,8 @@ macro_rules! logged_terms {
 pub struct CarLawInput {
     /// Time, s.
     pub t: f64,
-    /// The reference at `t`.
+    /// The reference at `t` (its `steering` is NaN on steps the loop does not log, and more of
+    /// it for a law that reads less: see [`ReferenceUse`]).
     pub reference: RefSample<f64>,
     /// Measured pose.
     pub pose: Pose<f64>,
@@ -117,10 +118,13 @@ pub enum MetricFrame {
     },
 }
 
-/// What a car law reads of [`CarLawInput::reference`].
+/// What a car law reads of [`CarLawInput::reference`]. Whatever it says, `steering` (the
+/// trajectory's own wheel angle atan(l kappa)) is NaN on the steps the loop does not log: the laws
+/// compute their feed-forward from the curvature.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ReferenceUse {
-    /// Every field (the trajectory-tracking laws: the virtual car's pose, rates, curvature).
+    /// Every field but `steering` (the trajectory-tracking laws: the virtual car's pose, rates,
+    /// curvature).
     Full,
     /// Only the motion along the path: `t`, `s`, `v` and `accel_long` (a law that takes its
     /// geometry from the path itself). On the steps the loop does not log, the other fields are

@@ -534,11 +534,14 @@ impl CarStep<'_, '_> {
         io: &mut LoopIo,
     ) {
         let plant = &mut *self.plant;
-        // A law that reads only the motion along the path gets the geometry on logged steps only.
-        let (r, ref_trig) = if self.motion_only && !log_now {
+        // The whole sample on logged steps; otherwise what the law reads: the motion along the
+        // path only, or all but the steering angle (no law reads it).
+        let (r, ref_trig) = if log_now {
+            plan.sample_with_heading(t)
+        } else if self.motion_only {
             motion_reference(t, plan.motion(t))
         } else {
-            plan.sample_with_heading(t)
+            plan.sample_for_control(t)
         };
         let pose = plant.pose();
         let (v, phi) = (plant.speed(), plant.steering());
@@ -692,7 +695,8 @@ impl AgvStep<'_> {
         let m = plant.measurement();
         let (mx, my, mth) = io.noise.measurement();
         let meas_pose = Pose::new(pose.x + mx, pose.y + my, pose.theta + mth);
-        let sampled = plan.map(|p| p.sample_with_heading(t));
+        // The cascade's outer law does not read the steering angle (nor does the log, here).
+        let sampled = plan.map(|p| p.sample_for_control(t));
         let r = sampled.map(|(r, _)| r);
         let out = self.law.step(&AgvLawInput {
             t,

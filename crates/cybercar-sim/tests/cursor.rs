@@ -194,11 +194,12 @@ fn heading_trig_from_the_tangent_matches_sin_cos_of_the_heading() {
 }
 
 #[test]
-fn path_following_gets_the_geometry_only_on_logged_steps_and_nothing_changes() {
-    // Path following reads only the profile's motion (ReferenceUse::Motion): the loop skips the
-    // trajectory's geometry on the steps it does not log. Logging every step (the geometry every
-    // step) must give the same metrics to the bit, and the same rows where both log.
-    for name in ["solea-d", "solea-f"] {
+fn the_loop_samples_only_what_the_law_reads_on_unlogged_steps_and_nothing_changes() {
+    // On the steps it does not log, the loop leaves out the reference's steering angle (no law
+    // reads it), and for path following (ReferenceUse::Motion) the whole geometry. Logging every
+    // step (the whole sample every step) must give the same metrics to the bit, and the same rows
+    // where both log: tracking, path following with and without look-ahead, the AGV cascade.
+    for name in ["solea-c", "solea-d", "solea-f", "agv-cascade"] {
         let sc = Scenario::builtin(name).unwrap();
         assert!(sc.log_decimation > 1, "{name} logs every step");
         let mut every = sc.clone();
@@ -226,6 +227,35 @@ fn path_following_gets_the_geometry_only_on_logged_steps_and_nothing_changes() {
                     );
                 }
             }
+        }
+    }
+}
+
+#[test]
+fn sample_for_control_is_the_sample_without_the_steering_angle() {
+    for (name, dt, plan) in plans() {
+        let traj = plan.trajectory();
+        let mut cur = traj.cursor();
+        let mut k = 0u32;
+        loop {
+            let t = f64::from(k) * dt;
+            let (lean, trig) = cur.sample_for_control(t);
+            let (full, full_trig) = traj.cursor().sample_with_heading(t);
+            assert!(lean.steering.is_nan(), "{name} t {t}");
+            let with_steering = RefSample {
+                steering: full.steering,
+                ..lean
+            };
+            assert_eq!(
+                format!("{with_steering:?}"),
+                format!("{full:?}"),
+                "{name} t {t}"
+            );
+            assert_eq!(trig, full_trig, "{name} t {t}");
+            if t > traj.duration() {
+                break;
+            }
+            k += 7;
         }
     }
 }

@@ -97,6 +97,17 @@ impl<'a, S: Real> TrajectoryCursor<'a, S> {
         self.traj.sample_segment_with_heading(k, t)
     }
 
+    /// What a control law reads each step: [`sample_with_heading`](Self::sample_with_heading)
+    /// without the steering angle phi_d = atan(l kappa), which is NaN (0 in fixed point). It is
+    /// the one atan of a sample, at the end of its dependency chain, and the laws do not read
+    /// it: each computes its own feed-forward from the curvature. Every other field is bit for
+    /// bit [`sample`](Self::sample)'s.
+    #[inline]
+    pub fn sample_for_control(&mut self, t: S) -> (RefSample<S>, (S, S)) {
+        let k = self.segment_at(t);
+        self.traj.sample_segment_parts::<false>(k, t)
+    }
+
     /// Arc length, speed, acceleration and jerk at `t`, s: equal to [`TrajectoryRef::motion`].
     #[inline]
     pub fn motion(&mut self, t: S) -> Motion<S> {
