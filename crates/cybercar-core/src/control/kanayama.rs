@@ -143,7 +143,7 @@ impl<S: Real> Kanayama<S> {
 
     /// One control period. Never fails; allocation-free.
     pub fn step(&mut self, input: &KanayamaInput<S>) -> KanayamaOutput<S> {
-        let lim = self.limits;
+        let lim = &self.limits;
         let r = &input.reference;
         let pose = &input.pose;
         let (sin_r, cos_r) = pose.theta.sin_cos();

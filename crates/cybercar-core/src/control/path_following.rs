@@ -249,7 +249,7 @@ impl<S: Real> PathFollowingSmc<S> {
         if !self.state.initialized {
             self.reset(input.steering);
         }
-        let lim = self.limits;
+        let lim = &self.limits;
         let v = input.speed;
         let a = input.accel;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);

@@ -168,7 +168,7 @@ impl<S: Real> Stanley<S> {
 
     /// One control period. Never fails; allocation-free.
     pub fn step(&mut self, input: &StanleyInput<S>) -> StanleyOutput<S> {
-        let lim = self.limits;
+        let lim = &self.limits;
         let pose = &input.pose;
         let point = &input.point;
         let p = &point.pose;

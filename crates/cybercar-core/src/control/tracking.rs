@@ -249,7 +249,7 @@ impl<S: Real> TrackingSmc<S> {
         if !self.state.initialized {
             self.reset(input.speed);
         }
-        let lim = self.limits;
+        let lim = &self.limits;
         let r = &input.reference;
         let v_r = input.speed;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
