@@ -13,12 +13,15 @@
 //! The comparison is to 1e-9 (absolute, or relative above 1), as issue 14 sets it: the
 //! performance work changes roundings, not the models. Its warm-started closest point stops
 //! Newton (or one Halley step) at a foot point that can differ in the last bits from the scanned
-//! one; the loop takes sines and cosines from the path tangent and the plant's integrator
-//! instead of fresh sin_cos calls (Eq. 13's rotation and theta_e by the angle-difference
-//! formulas), and the curve evaluation multiplies by 1 / |p'|^2 instead of dividing. Each moves a
-//! result by a few ulps, which a closed loop carries into its metrics (measured: below 1e-12
-//! relative; the test prints the largest). The test also reports how many values are still
-//! bit-identical.
+//! one, and carries the path's heading angle from the last foot point by a series instead of
+//! atan2; the loop takes sines and cosines from the path tangent and from the plant's
+//! integrator, which carries them from step to step by the addition formulas (Eq. 13's rotation
+//! and theta_e by the angle-difference formulas). Each moves a result by a few ulps, which a
+//! closed loop carries into its metrics (measured: below 3e-13 relative; the test prints the
+//! largest). The reference sample's arithmetic and the tracking law's are untouched: the
+//! agv-cascade scenario amplifies any rounding change into percent-sized changes of its metrics
+//! (`rounding_sized_changes_stay_far_below_the_tolerance`), so its entries hold only while its
+//! loop stays bit-identical. The test also reports how many values are still bit-identical.
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -174,11 +177,15 @@ fn largest_change(
 ) -> (String, f64) {
     let mut worst = (String::new(), 0.0f64);
     for (k, v) in a {
-        if let (Some(x), Some(Some(y))) = (v, b.get(k)) {
-            let d = (x - y).abs() / x.abs().max(1.0);
-            if d > worst.1 {
-                worst = (k.clone(), d);
-            }
+        let d = match (v, b.get(k)) {
+            (Some(x), Some(Some(y))) => (x - y).abs() / x.abs().max(1.0),
+            (None, Some(None)) => 0.0,
+            // A metric that appears, vanishes or turns NaN is an unbounded change.
+            _ => f64::INFINITY,
+        };
+        // A NaN difference counts as the largest.
+        if d.is_nan() || d > worst.1 {
+            worst = (k.clone(), d);
         }
     }
     worst

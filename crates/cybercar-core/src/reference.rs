@@ -43,7 +43,9 @@ pub struct RefSample<S> {
     pub accel_lat: S,
     /// Angular acceleration dw_d/dt, rad/s^2.
     pub w_dot: S,
-    /// Front-wheel steering angle phi_d = atan(l * curvature) for the trajectory's wheelbase l, rad.
+    /// Front-wheel steering angle phi_d = atan(l * curvature) for the trajectory's wheelbase l, rad
+    /// (NaN from [`TrajectoryCursor::sample_for_control`](crate::trajectory::TrajectoryCursor::sample_for_control),
+    /// which leaves it out).
     pub steering: S,
 }
 

@@ -137,8 +137,14 @@ pub trait Real:
         }
     }
     /// `self` limited to `[lo, hi]` (a NaN becomes `lo`, so a limit never lets a NaN through).
+    /// Needs `lo <= hi` (every limit is validated so); a zero may come back with the sign of
+    /// the bound it equals.
     #[inline]
     fn clamp(self, lo: Self, hi: Self) -> Self {
+        debug_assert!(
+            lo.partial_cmp(&hi) != Some(core::cmp::Ordering::Greater),
+            "clamp bounds in the wrong order"
+        );
         // A max then a min, each of the form x86's maxsd / minsd compute (one instruction each,
         // no branch); a NaN fails the first comparison and becomes lo, which the second keeps.
         let at_least_lo = if self > lo { self } else { lo };

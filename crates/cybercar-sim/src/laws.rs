@@ -76,8 +76,8 @@ macro_rules! logged_terms {
 pub struct CarLawInput {
     /// Time, s.
     pub t: f64,
-    /// The reference at `t` (its `steering` is NaN on steps the loop does not log, and more of
-    /// it for a law that reads less: see [`ReferenceUse`]).
+    /// The reference at `t`: on steps the loop does not log, only the fields the law reads
+    /// ([`CarLaw::reference_use`]), the others NaN.
     pub reference: RefSample<f64>,
     /// Measured pose.
     pub pose: Pose<f64>,
@@ -118,17 +118,18 @@ pub enum MetricFrame {
     },
 }
 
-/// What a car law reads of [`CarLawInput::reference`]. Whatever it says, `steering` (the
-/// trajectory's own wheel angle atan(l kappa)) is NaN on the steps the loop does not log: the laws
-/// compute their feed-forward from the curvature.
+/// What a car law reads of [`CarLawInput::reference`]: on the steps it does not log, the loop
+/// fills only that and sets the rest to NaN (logged steps get the whole sample).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ReferenceUse {
-    /// Every field but `steering` (the trajectory-tracking laws: the virtual car's pose, rates,
-    /// curvature).
+    /// Every field (the default, for a law that does not say).
     Full,
+    /// Every field but `steering`, the trajectory's own wheel angle atan(l kappa) (the one atan
+    /// of a sample): the built-in laws compute their feed-forward from the curvature.
+    NoSteering,
     /// Only the motion along the path: `t`, `s`, `v` and `accel_long` (a law that takes its
-    /// geometry from the path itself). On the steps the loop does not log, the other fields are
-    /// NaN: the loop samples the trajectory's geometry only for the log.
+    /// geometry from the path itself). In the trajectory metric frame, whose errors need the
+    /// geometry, the loop treats it as `NoSteering`.
     Motion,
 }
 
@@ -142,7 +143,7 @@ pub trait CarLaw: core::fmt::Debug {
     fn metric_frame(&self) -> MetricFrame {
         MetricFrame::Trajectory
     }
-    /// What the law reads of the reference (default: all of it).
+    /// What the law reads of the reference (default: all of it; the built-in laws read less).
     fn reference_use(&self) -> ReferenceUse {
         ReferenceUse::Full
     }
@@ -226,6 +227,11 @@ impl CarLaw for TrackingLaw {
         TrackingTerms::NAMES
     }
 
+    fn reference_use(&self) -> ReferenceUse {
+        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        ReferenceUse::NoSteering
+    }
+
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
         let o = self.0.step_with(
@@ -265,6 +271,11 @@ pub struct PolarLaw(pub PolarSmc<f64>);
 impl CarLaw for PolarLaw {
     fn term_names(&self) -> &'static [&'static str] {
         PolarTerms::NAMES
+    }
+
+    fn reference_use(&self) -> ReferenceUse {
+        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        ReferenceUse::NoSteering
     }
 
     #[inline]
@@ -401,7 +412,8 @@ pub fn car_law<'p>(
 pub struct AgvLawInput<'m> {
     /// Time, s.
     pub t: f64,
-    /// The trajectory reference (cascade only).
+    /// The trajectory reference (cascade only; its `steering` is NaN: the cascade's outer law
+    /// does not read it).
     pub trajectory: Option<RefSample<f64>>,
     /// Measured pose (cascade's outer loop).
     pub pose: Pose<f64>,

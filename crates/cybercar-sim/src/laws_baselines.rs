@@ -22,7 +22,9 @@ use cybercar_core::control::{
 use cybercar_core::path::{ClosestPointTracker, Path};
 
 use crate::error::SimError;
-use crate::laws::{CarCommand, CarContext, CarLaw, CarLawInput, CarLawSpec, LoggedTerms};
+use crate::laws::{
+    CarCommand, CarContext, CarLaw, CarLawInput, CarLawSpec, LoggedTerms, ReferenceUse,
+};
 use crate::logged_terms;
 
 fn flag(b: bool) -> f64 {
@@ -119,6 +121,11 @@ impl CarLaw for PurePursuitLaw<'_> {
         PurePursuitTerms::NAMES
     }
 
+    fn reference_use(&self) -> ReferenceUse {
+        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        ReferenceUse::NoSteering
+    }
+
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
         let foot = self.rear.update(i.pose.x, i.pose.y);
@@ -168,6 +175,11 @@ pub struct StanleyLaw<'p> {
 impl CarLaw for StanleyLaw<'_> {
     fn term_names(&self) -> &'static [&'static str] {
         StanleyTerms::NAMES
+    }
+
+    fn reference_use(&self) -> ReferenceUse {
+        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        ReferenceUse::NoSteering
     }
 
     #[inline]
@@ -224,6 +236,11 @@ impl CarLaw for KanayamaLaw {
         KanayamaTerms::NAMES
     }
 
+    fn reference_use(&self) -> ReferenceUse {
+        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        ReferenceUse::NoSteering
+    }
+
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
         let o = self.0.step(&KanayamaInput {
@@ -263,6 +280,11 @@ pub struct LqrLaw<'p> {
 impl CarLaw for LqrLaw<'_> {
     fn term_names(&self) -> &'static [&'static str] {
         LqrTerms::NAMES
+    }
+
+    fn reference_use(&self) -> ReferenceUse {
+        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        ReferenceUse::NoSteering
     }
 
     #[inline]

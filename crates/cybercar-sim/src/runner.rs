@@ -164,8 +164,8 @@ enum Rig<'p> {
         rear: Option<ClosestPointTracker<'p, f64>>,
         /// Look-ahead of the control point, m.
         look_ahead: f64,
-        /// The law reads only the motion along the path ([`ReferenceUse::Motion`]).
-        motion_only: bool,
+        /// What the loop samples for the law on unlogged steps.
+        reference_use: ReferenceUse,
     },
     Agv {
         plant: Agv,
@@ -299,7 +299,11 @@ impl<'p> Simulation<'p> {
                 t.relocate(start_pose.x, start_pose.y);
                 t
             });
-            let motion_only = law.reference_use() == ReferenceUse::Motion;
+            // The trajectory frame's metrics need the geometry whatever the law reads.
+            let reference_use = match law.reference_use() {
+                ReferenceUse::Motion if !path_following => ReferenceUse::NoSteering,
+                u => u,
+            };
             (
                 Rig::Car {
                     plant,
@@ -307,7 +311,7 @@ impl<'p> Simulation<'p> {
                     control_point,
                     rear,
                     look_ahead,
-                    motion_only,
+                    reference_use,
                 },
                 ChannelBuf::new("/reference", CAR_REFERENCE, cap),
                 ChannelBuf::new("/state", CAR_STATE, cap),
@@ -406,7 +410,7 @@ impl<'p> Simulation<'p> {
                 control_point,
                 rear,
                 look_ahead,
-                motion_only,
+                reference_use,
             } => match self.cursor.as_mut() {
                 Some(plan) => {
                     let mut car = CarStep {
@@ -415,7 +419,7 @@ impl<'p> Simulation<'p> {
                         control_point: control_point.as_mut(),
                         rear: rear.as_mut(),
                         look_ahead: *look_ahead,
-                        motion_only: *motion_only,
+                        reference_use: *reference_use,
                     };
                     car.step(plan, t, log_now, &mut self.io);
                     true
@@ -499,7 +503,7 @@ struct CarStep<'a, 'p> {
     control_point: Option<&'a mut ControlPointMetric<'p>>,
     rear: Option<&'a mut ClosestPointTracker<'p, f64>>,
     look_ahead: f64,
-    motion_only: bool,
+    reference_use: ReferenceUse,
 }
 
 /// The reference of a step a [`ReferenceUse::Motion`] law reads and the loop does not log: the
@@ -534,14 +538,12 @@ impl CarStep<'_, '_> {
         io: &mut LoopIo,
     ) {
         let plant = &mut *self.plant;
-        // The whole sample on logged steps; otherwise what the law reads: the motion along the
-        // path only, or all but the steering angle (no law reads it).
-        let (r, ref_trig) = if log_now {
-            plan.sample_with_heading(t)
-        } else if self.motion_only {
-            motion_reference(t, plan.motion(t))
-        } else {
-            plan.sample_for_control(t)
+        // The whole sample on logged steps; otherwise what the law reads.
+        let (r, ref_trig) = match self.reference_use {
+            _ if log_now => plan.sample_with_heading(t),
+            ReferenceUse::Full => plan.sample_with_heading(t),
+            ReferenceUse::NoSteering => plan.sample_for_control(t),
+            ReferenceUse::Motion => motion_reference(t, plan.motion(t)),
         };
         let pose = plant.pose();
         let (v, phi) = (plant.speed(), plant.steering());

@@ -19,7 +19,8 @@ pub struct Projection<S> {
     /// d(curvature)/ds at the point, 1/m^2.
     pub dcurvature_ds: S,
     /// (sin, cos) of the path tangent's heading `point.pose.theta`, from the unit tangent (no
-    /// sin_cos call; equal to `point.pose.theta.sin_cos()` to a few ulps).
+    /// sin_cos call; equal to `point.pose.theta.sin_cos()` to a few ulps, ~1e-14 in f64 where
+    /// the tracker carries the angle from update to update).
     pub heading_trig: (S, S),
 }
 
@@ -63,6 +64,8 @@ pub struct ClosestPointTracker<'a, S> {
     last_du: S,
     /// ds/du at the last foot point, m (one end of the next arc-length increment).
     last_speed: S,
+    /// Warm updates since the heading angle last came from atan2 (see [`turned_heading`]).
+    carried: u16,
 }
 
 /// Samples per segment of the coarse scan (u = 0, 1/8, ..., 1).
@@ -98,6 +101,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
             last_query: None,
             last_du: S::zero(),
             last_speed: S::zero(),
+            carried: 0,
         };
         t.reset();
         t
@@ -113,6 +117,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
     pub fn reset(&mut self) {
         self.last_query = None;
         self.last_du = S::zero();
+        self.carried = 0;
         if let Some(first) = self.segments.first() {
             let (p, heading) = first.curve.eval_with_heading(S::zero());
             self.last = self.projection_at(0, &p, heading, p.x, p.y);
@@ -229,6 +234,7 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
     /// The projection at (segment, u) for the query (x, y), stored as the last one.
     fn finish(&mut self, seg: usize, u: S, x: S, y: S) -> PathPoint<S> {
         let (p, heading) = self.segments[seg].curve.eval_with_heading(u);
+        self.carried = 0;
         self.last_du = if seg == self.last.segment {
             u - self.last.u
         } else {
@@ -257,7 +263,21 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
         let half = du * S::from_f64(0.5);
         let mid = u0 + half;
         let last = (self.last.point.pose.theta, self.last.heading_trig);
-        let (p, heading) = c.eval_with_heading_from(u, |to| turned_heading(last.0, last.1, to));
+        // Carried in f64 only (a scalar that resolves 1 + 1e-12: f32 and fixed point would
+        // gather an ulp of their own a step, 1e-7 and 2e-10 rad, past their atan2's error
+        // within a few updates), and afresh from atan2 every CARRY_UPDATES.
+        let carry = S::from_f64(1.0 + 1e-12) > S::one() && self.carried < CARRY_UPDATES;
+        let mut was_carried = false;
+        let (p, heading) = c.eval_with_heading_from(u, |to| {
+            let theta = if carry {
+                turned_heading(last.0, last.1, to)
+            } else {
+                None
+            };
+            was_carried = theta.is_some();
+            theta
+        });
+        self.carried = if was_carried { self.carried + 1 } else { 0 };
         let ds = if du.abs() <= S::from_f64(SIMPSON_REACH) {
             du * S::from_f64(1.0 / 6.0)
                 * (self.last_speed + S::from_f64(4.0) * c.speed(mid) + p.speed)
@@ -374,6 +394,10 @@ impl<'a, S: Real> ClosestPointTracker<'a, S> {
 /// Largest turn, rad (as its sine), that [`turned_heading`] carries a heading across.
 const CARRY_TURN: f64 = 1.0 / 64.0;
 
+/// Warm updates in a row that carry the heading angle before one takes it from atan2 again:
+/// the carried roundings (~2e-16 rad each) are a random walk, below ~1e-14 rad over 1024.
+const CARRY_UPDATES: u16 = 1024;
+
 /// Within this of +-pi (rad) the heading comes from atan2, not carried: both sides of the cut
 /// are the same direction, and atan2's choice is the one every other path point makes.
 const BRANCH_CUT_MARGIN: f64 = 1e-6;
@@ -383,8 +407,9 @@ const BRANCH_CUT_MARGIN: f64 = 1e-6;
 /// is their cross product, by the arcsine series (no atan2: it was a sixth of a warm update).
 /// `None` past [`CARRY_TURN`], for a turn of more than a right angle, or near the +-pi cut
 /// ([`BRANCH_CUT_MARGIN`]). The series' remainder
-/// (35/1152 x^9) is below 6e-19 rad at the limit; the products round by ~2e-16 rad a call, a random
-/// walk that restarts at atan2 on every cold evaluation (segment change, scan).
+/// (35/1152 x^9) is below 2e-18 rad at the limit; the products round by ~2e-16 rad a call, a random
+/// walk that restarts at atan2 on every cold evaluation (segment change, scan) and every
+/// [`CARRY_UPDATES`] warm ones.
 #[inline]
 fn turned_heading<S: Real>(from: S, from_trig: (S, S), to: (S, S)) -> Option<S> {
     let (s0, c0) = from_trig;

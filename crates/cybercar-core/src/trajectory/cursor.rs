@@ -98,7 +98,8 @@ impl<'a, S: Real> TrajectoryCursor<'a, S> {
     }
 
     /// What a control law reads each step: [`sample_with_heading`](Self::sample_with_heading)
-    /// without the steering angle phi_d = atan(l kappa), which is NaN (0 in fixed point). It is
+    /// without the steering angle phi_d = atan(l kappa), which is NaN (0 in fixed point, and 0
+    /// as every field of an empty trajectory's sample). It is
     /// the one atan of a sample, at the end of its dependency chain, and the laws do not read
     /// it: each computes its own feed-forward from the curvature. Every other field is bit for
     /// bit [`sample`](Self::sample)'s.

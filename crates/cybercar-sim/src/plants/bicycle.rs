@@ -266,14 +266,15 @@ mod tests {
 
     #[test]
     fn cached_heading_trig_and_steering_tangent_match_fresh_ones() {
-        for substeps in [1, 3] {
-            let mut car = Bicycle::new(2.0, ActuatorConfig::default(), 1e-3, substeps).unwrap();
+        // At 0.1 s a sub-step turns by up to 0.1 rad, past SMALL_ANGLE: the sin_cos fallback.
+        for (period, substeps) in [(1e-3, 1), (1e-3, 3), (0.1, 1)] {
+            let mut car = Bicycle::new(2.0, ActuatorConfig::default(), period, substeps).unwrap();
             car.reset(Pose::new(1.0, 2.0, 3.0), 2.0, 0.1);
             let mut worst = (0.0f64, 0.0f64);
             for k in 0..20_000 {
                 // Steering swings over +-0.6 rad (steps above SMALL_ANGLE at the start), so the
                 // heading wraps several times.
-                car.step(0.6 * (k as f64 * 2e-3).sin(), 3.0);
+                car.step(0.6 * (k as f64 * 2.0 * period).sin(), 3.0);
                 let (s, c) = car.heading_trig();
                 let (s1, c1) = car.pose().theta.sin_cos();
                 worst.0 = worst.0.max((s - s1).abs()).max((c - c1).abs());
@@ -282,7 +283,10 @@ mod tests {
                     .1
                     .max((car.tan_steering() - t).abs() / t.abs().max(1.0));
             }
-            eprintln!("substeps {substeps}: trig {:e}, tan {:e}", worst.0, worst.1);
+            eprintln!(
+                "{period} s, substeps {substeps}: trig {:e}, tan {:e}",
+                worst.0, worst.1
+            );
             // Both are carried by the addition formulas. The heading's sin and cos round by about
             // an ulp (1.1e-16) a sub-step and start afresh every TRIG_RESYNC_SUBSTEPS: at worst
             // 1024 ulps in a row, 1.1e-13 (measured: a random walk, ~5e-15). The tangent moves by
