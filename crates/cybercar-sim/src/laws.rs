@@ -8,11 +8,11 @@
 //! [`ControllerSpec::kind`], and its name in [`crate::scenario::CONTROLLER_KINDS`]).
 
 use cybercar_core::control::{
-    control_point, CascadeOuter, CascadeOuterInput, CascadeOuterOutput, Cmsmc, CmsmcConfig,
-    CmsmcInput, CmsmcOutput, ConfigError, Headings, PathFollowingConfig, PathFollowingInput,
-    PathFollowingOutput, PathFollowingSmc, PolarConfig, PolarInput, PolarOutput, PolarSmc,
-    SteeringTrig, StepTrig, Switching, SwitchingSmc, SwitchingSmcInput, TrackingConfig,
-    TrackingInput, TrackingOutput, TrackingSmc,
+    control_point, control_point_rotated, CascadeOuter, CascadeOuterInput, CascadeOuterOutput,
+    Cmsmc, CmsmcConfig, CmsmcInput, CmsmcOutput, ConfigError, Headings, PathFollowingConfig,
+    PathFollowingInput, PathFollowingOutput, PathFollowingSmc, PolarConfig, PolarInput,
+    PolarOutput, PolarSmc, SteeringTrig, StepTrig, Switching, SwitchingSmc, SwitchingSmcInput,
+    TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc,
 };
 use cybercar_core::path::{ClosestPointTracker, Projection};
 use cybercar_core::{Pose, RefSample};
@@ -228,7 +228,7 @@ impl CarLaw for TrackingLaw {
     }
 
     fn reference_use(&self) -> ReferenceUse {
-        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        // It never reads the sample's steering angle.
         ReferenceUse::NoSteering
     }
 
@@ -274,7 +274,7 @@ impl CarLaw for PolarLaw {
     }
 
     fn reference_use(&self) -> ReferenceUse {
-        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        // It never reads the sample's steering angle.
         ReferenceUse::NoSteering
     }
 
@@ -329,9 +329,8 @@ impl CarLaw for PathFollowingLaw<'_> {
     #[inline]
     fn step(&mut self, i: &CarLawInput) -> CarCommand {
         // The control point (Eq. 31) from the measured heading's sin and cos the loop has.
-        let (sin, cos) = i.trig.headings.actual;
-        let l = self.look_ahead;
-        let point = self.tracker.update(i.pose.x + l * cos, i.pose.y + l * sin);
+        let cp = control_point_rotated(&i.pose, i.trig.headings.actual, self.look_ahead);
+        let point = self.tracker.update(cp.x, cp.y);
         let trig = StepTrig {
             headings: Headings {
                 desired: self.tracker.last().heading_trig,

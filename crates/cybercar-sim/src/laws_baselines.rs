@@ -122,7 +122,7 @@ impl CarLaw for PurePursuitLaw<'_> {
     }
 
     fn reference_use(&self) -> ReferenceUse {
-        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        // It never reads the sample's steering angle.
         ReferenceUse::NoSteering
     }
 
@@ -178,7 +178,7 @@ impl CarLaw for StanleyLaw<'_> {
     }
 
     fn reference_use(&self) -> ReferenceUse {
-        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        // It never reads the sample's steering angle.
         ReferenceUse::NoSteering
     }
 
@@ -237,7 +237,7 @@ impl CarLaw for KanayamaLaw {
     }
 
     fn reference_use(&self) -> ReferenceUse {
-        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        // It never reads the sample's steering angle.
         ReferenceUse::NoSteering
     }
 
@@ -283,7 +283,7 @@ impl CarLaw for LqrLaw<'_> {
     }
 
     fn reference_use(&self) -> ReferenceUse {
-        // Its feed-forward comes from the curvature; the sample's steering angle goes unread.
+        // It never reads the sample's steering angle.
         ReferenceUse::NoSteering
     }
 

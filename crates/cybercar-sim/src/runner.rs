@@ -9,7 +9,9 @@
 //! received), `/errors` (the metric errors, on the true state), `/controller` (the law's terms).
 //! Metrics are computed on the true state, at every control step, whatever the log decimation.
 
-use cybercar_core::control::{control_point, relative_pose_rotated, Headings, StepTrig};
+use cybercar_core::control::{
+    control_point, control_point_rotated, relative_pose_rotated, Headings, StepTrig,
+};
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::profile::Motion;
 use cybercar_core::trajectory::TrajectoryCursor;
@@ -589,14 +591,9 @@ impl CarStep<'_, '_> {
                         .copied()
                         .unwrap_or_default(),
                     ControlPointMetric::Own(tr) => {
-                        // No sin/cos for a control point that is the rear axle (x + 0 cos = x).
-                        if self.look_ahead == 0.0 {
-                            tr.update(pose.x, pose.y);
-                        } else {
-                            let (s, c) = plant.heading_trig();
-                            let l = self.look_ahead;
-                            tr.update(pose.x + l * c, pose.y + l * s);
-                        }
+                        let cp =
+                            control_point_rotated(&pose, plant.heading_trig(), self.look_ahead);
+                        tr.update(cp.x, cp.y);
                         *tr.last()
                     }
                 };

@@ -133,6 +133,16 @@ pub struct StepTrig<S> {
 }
 
 impl<S: Real> StepTrig<S> {
+    /// tan of the wheel angle `clamped` (the measured `measured` limited to the steering range):
+    /// the given tangent when there is a `trig` and the limit changed nothing, else its own.
+    #[inline]
+    pub(crate) fn tan_of_clamped(trig: Option<&Self>, measured: S, clamped: S) -> S {
+        match trig {
+            Some(t) if clamped == measured => t.tan_steering,
+            _ => clamped.tan(),
+        }
+    }
+
     /// All three from the scalar's own functions.
     pub fn of(desired: &Pose<S>, actual: &Pose<S>, steering: S) -> Self {
         StepTrig {
@@ -300,7 +310,18 @@ impl<S: Real> PathDeviation<S> {
 /// path point [`PathDeviation::new`] expects (Fig. 7 right).
 #[inline]
 pub fn control_point<S: Real>(pose: &Pose<S>, look_ahead: S) -> Pose<S> {
-    let (s, c) = pose.theta.sin_cos();
+    control_point_rotated(pose, pose.theta.sin_cos(), look_ahead)
+}
+
+/// [`control_point`] with (sin, cos) of `pose.theta` given (`heading_trig`), for a caller that
+/// has them.
+#[inline]
+pub fn control_point_rotated<S: Real>(
+    pose: &Pose<S>,
+    heading_trig: (S, S),
+    look_ahead: S,
+) -> Pose<S> {
+    let (s, c) = heading_trig;
     Pose::new(pose.x + look_ahead * c, pose.y + look_ahead * s, pose.theta)
 }
 

@@ -44,8 +44,8 @@ pub use cmsmc::{
 };
 pub use config::{CarLimits, ConfigError};
 pub use errors::{
-    control_point, relative_pose, relative_pose_rotated, Headings, PathDeviation, StepTrig,
-    TrackingDeviation,
+    control_point, control_point_rotated, relative_pose, relative_pose_rotated, Headings,
+    PathDeviation, StepTrig, TrackingDeviation,
 };
 pub use kanayama::{Kanayama, KanayamaConfig, KanayamaInput, KanayamaOutput};
 pub use longitudinal::{

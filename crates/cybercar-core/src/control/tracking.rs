@@ -254,10 +254,7 @@ impl<S: Real> TrackingSmc<S> {
         let v_r = input.speed;
         let phi_r = input.steering.clamp(-lim.steering_max, lim.steering_max);
         // Eq. 12: w_r = v_r tan(phi_r) / l.
-        let tan_phi = match trig {
-            Some(t) if phi_r == input.steering => t.tan_steering,
-            _ => phi_r.tan(),
-        };
+        let tan_phi = StepTrig::tan_of_clamped(trig, input.steering, phi_r);
         let w_r = v_r * tan_phi * self.inv_wheelbase;
         let (e, sin_e, cos_e) = match trig {
             Some(t) => TrackingDeviation::from_headings(

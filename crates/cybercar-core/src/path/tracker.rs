@@ -1,6 +1,7 @@
 //! The closest point of a path to the vehicle, tracked from one control step to the next.
 
 use super::{path_point, CurvePoint, PathSegment};
+use crate::control::Headings;
 use crate::reference::PathPoint;
 use crate::scalar::Real;
 
@@ -412,10 +413,11 @@ const BRANCH_CUT_MARGIN: f64 = 1e-6;
 /// [`CARRY_UPDATES`] warm ones.
 #[inline]
 fn turned_heading<S: Real>(from: S, from_trig: (S, S), to: (S, S)) -> Option<S> {
-    let (s0, c0) = from_trig;
-    let (s1, c1) = to;
-    let sin_turn = c0 * s1 - s0 * c1;
-    let cos_turn = c0 * c1 + s0 * s1;
+    let (sin_turn, cos_turn) = Headings {
+        desired: from_trig,
+        actual: to,
+    }
+    .difference();
     let limit = S::from_f64(CARRY_TURN);
     // False for a NaN as well.
     if !(cos_turn > S::zero() && sin_turn.abs() <= limit) {

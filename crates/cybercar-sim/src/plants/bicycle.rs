@@ -161,10 +161,11 @@ impl Bicycle {
             for (i, q) in self.q.iter_mut().enumerate() {
                 *q += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
             }
-            let turned = self.q[2] - theta0;
+            // The end's like the stages' (sin_cos after a large turn), and afresh every
+            // TRIG_RESYNC_SUBSTEPS.
             self.trig_resync_in = self.trig_resync_in.saturating_sub(1);
-            self.heading_trig = if self.trig_resync_in > 0 && turned.abs() <= SMALL_ANGLE {
-                rotate(s0, c0, turned)
+            self.heading_trig = if self.trig_resync_in > 0 {
+                trig_at(self.q[2])
             } else {
                 self.trig_resync_in = TRIG_RESYNC_SUBSTEPS;
                 self.q[2].sin_cos()
