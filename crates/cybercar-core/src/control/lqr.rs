@@ -185,8 +185,11 @@ fn riccati(
     q: Matrix2<f64>,
     r: f64,
 ) -> Result<Matrix2<f64>, ConfigError> {
-    let singular = ConfigError::Singular {
-        parameter: "I + G H of the Riccati doubling",
+    // A tiny r_steering makes G = B B^T / r overflow or I + G H singular: the weight at fault
+    // is r_steering (relative to the q weights).
+    let singular = ConfigError::OutOfRange {
+        parameter: "r_steering",
+        range: "a weight for which B B^T / r_steering stays finite and I + G H invertible",
     };
     let (mut ak, mut g, mut h) = (a, b * b.transpose() / r, q);
     for _ in 0..SDA_MAX_ITERATIONS {
@@ -206,9 +209,11 @@ fn riccati(
             return Ok(h);
         }
     }
+    // Slow convergence means closed-loop poles near the unit circle: a weight ratio
+    // r_steering / q far from 1 or a period so short that A is nearly the identity.
     Err(ConfigError::OutOfRange {
-        parameter: "period",
-        range: "a period for which the Riccati doubling converges in 64 steps",
+        parameter: "q_lateral, q_heading, r_steering, period",
+        range: "weights and a period for which the Riccati doubling converges in 64 steps",
     })
 }
 
@@ -447,5 +452,25 @@ mod tests {
                 upper: "speed_table_max"
             })
         );
+    }
+    #[test]
+    fn extreme_steering_weights_name_the_weight_at_fault() {
+        for (r, parameter) in [
+            (1e-300, "r_steering"),
+            (1e-30, "r_steering"),
+            (1e30, "q_lateral, q_heading, r_steering"),
+            (1e300, "q_lateral, q_heading, r_steering, period"),
+        ] {
+            let cfg = LqrConfig {
+                r_steering: r,
+                ..LqrConfig::default()
+            };
+            match Lqr::<f64>::new(&cfg).err() {
+                Some(ConfigError::OutOfRange { parameter: p, .. }) => {
+                    assert_eq!(p, parameter, "r_steering {r:e}")
+                }
+                other => panic!("r_steering {r:e}: {other:?}"),
+            }
+        }
     }
 }
