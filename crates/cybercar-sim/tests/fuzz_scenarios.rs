@@ -17,6 +17,7 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use cybercar_sim::controller::{ControllerSpec, CONTROLLER_KINDS};
 use cybercar_sim::finite::required_metrics;
 use cybercar_sim::ranges::MAX_SUBSTEP_WORK;
 use cybercar_sim::{runner, Scenario, SimError};
@@ -147,19 +148,60 @@ fn waypoint() -> BoxedStrategy<String> {
         .boxed()
 }
 
+/// A waypoint of any shape: posed, unposed (the planner chooses the heading) or, in hostile
+/// documents, with too few or too many numbers (an error naming the waypoint).
+fn any_waypoint() -> BoxedStrategy<String> {
+    let unposed = (num(-60.0, 60.0), num(-60.0, 60.0))
+        .prop_map(|(x, y)| format!("[{x}, {y}]"))
+        .boxed();
+    if !hostile() {
+        return prop_oneof![3 => waypoint(), 1 => unposed].boxed();
+    }
+    prop_oneof![
+        6 => waypoint(),
+        3 => unposed,
+        1 => Just("[1.0]".to_string()),
+        1 => Just("[1.0, 2.0, 0.0, 4.0]".to_string()),
+        1 => Just("[1.0, 2.0, 0.0, 4.0, 5.0, 6.0]".to_string()),
+    ]
+    .boxed()
+}
+
+/// The planner's options of a `[path]` table, across and beyond their documented ranges.
+fn planner_options() -> BoxedStrategy<String> {
+    body(vec![
+        field(
+            "objective",
+            pick(&["\"paper\"", "\"min-time\"", "\"peaks-only\"", "\"fastest\""]),
+        ),
+        field("aw_total_target", num(1e-3, 1e300)),
+        field("speed_max", num(1e-3, 100.0)),
+        field("jerk_max", num(1e-3, 100.0)),
+        field("steering_max", num(1e-3, 1.5)),
+    ])
+}
+
 fn path() -> BoxedStrategy<String> {
     let waypoints = prop_oneof![
-        3 => prop::collection::vec(waypoint(), 0..6).prop_map(|w| w.join(", ")),
+        3 => prop::collection::vec(any_waypoint(), 0..6).prop_map(|w| w.join(", ")),
         // Coincident, and absurdly far apart.
         1 => Just("[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]".to_string()),
         1 => Just("[0.0, 0.0, 0.0], [1e8, 0.0, 0.0], [2e8, 1e8, 0.0]".to_string()),
+        // Hard geometry: a hairpin, a kink, a near-cusp, a 1 mm segment, a path past the
+        // planner's length bound (refused before any grid is built).
+        1 => Just("[0.0, 0.0, 0.0], [5.0, 0.0, 0.0], [5.0, 1.0, 3.14159]".to_string()),
+        1 => Just("[0.0, 0.0, 0.0], [10.0, 0.0, 1.5], [10.0, 10.0, 1.5]".to_string()),
+        1 => Just("[0.0, 0.0, 0.0], [4.0, 0.0, 2.9]".to_string()),
+        1 => Just("[0.0, 0.0, 0.0], [0.001, 0.0, 0.0], [10.0, 0.0, 0.0]".to_string()),
+        1 => Just("[0.0, 0.0, 0.0], [90000.0, 0.0, 0.0], [200000.0, 0.0, 0.0]".to_string()),
     ]
     .prop_map(|w| format!("waypoints = [{w}]\n"));
     let builtin = prop_oneof![
         4 => Just("builtin = \"solea\"\n".to_string()),
         1 => Just("builtin = \"nope\"\n".to_string()),
     ];
-    let b = prop_oneof![3 => builtin, 2 => waypoints, 1 => Just(String::new())].boxed();
+    let b = prop_oneof![3 => builtin, 2 => waypoints, 1 => Just(String::new())];
+    let b = (b, planner_options()).prop_map(|(b, o)| b + &o).boxed();
     table("path", 0.85, b)
 }
 
@@ -193,15 +235,23 @@ fn agv() -> BoxedStrategy<String> {
     ])
 }
 
-const ALL_KINDS: &[&str] = &[
-    "\"tracking-smc\"",
-    "\"path-following-smc\"",
-    "\"polar-smc\"",
-    "\"cmsmc\"",
-    "\"switching-smc\"",
-    "\"cascade\"",
-    "\"pid\"",
-];
+/// The registry's controller kinds (quoted for TOML) that `keep` selects, read once from
+/// [`CONTROLLER_KINDS`] so that every law the registry gains is fuzzed.
+fn kinds(keep: fn(&ControllerSpec) -> bool) -> &'static [&'static str] {
+    let quoted: Vec<&'static str> = CONTROLLER_KINDS
+        .iter()
+        .filter(|k| ControllerSpec::default_for(k).is_some_and(|c| keep(&c)))
+        .map(|k| &*Box::leak(format!("\"{k}\"").into_boxed_str()))
+        .collect();
+    Box::leak(quoted.into_boxed_slice())
+}
+
+/// Every kind, and one the registry does not have.
+fn all_kinds() -> &'static [&'static str] {
+    let mut k = kinds(|_| true).to_vec();
+    k.push("\"pid\"");
+    Box::leak(k.into_boxed_slice())
+}
 
 fn controller(kinds: &'static [&'static str]) -> BoxedStrategy<String> {
     let kind = proptest::sample::select(kinds).prop_map(|k| format!("kind = {k}\n"));
@@ -282,11 +332,19 @@ fn scenario_doc() -> BoxedStrategy<String> {
     let hostile_doc = doc();
     HOSTILE.with(|h| h.set(false));
     let clean = prop_oneof![
-        (car(), path_clean(), controller(&ALL_KINDS[..3]))
+        (car(), path_clean(), controller(kinds(|c| !c.is_agv_law())))
             .prop_map(|(c, p, k)| format!("[car]\n{c}{p}{k}")),
-        (agv(), reference(), controller(&ALL_KINDS[3..5]))
+        (
+            agv(),
+            reference(),
+            controller(kinds(|c| c.is_agv_law() && !c.reads_path()))
+        )
             .prop_map(|(a, r, k)| format!("[agv]\n{a}[reference]\n{r}{k}")),
-        (agv(), path_clean(), controller(&ALL_KINDS[5..6]))
+        (
+            agv(),
+            path_clean(),
+            controller(kinds(|c| c.is_agv_law() && c.reads_path()))
+        )
             .prop_map(|(a, p, k)| format!("[agv]\n{a}{p}{k}")),
     ];
     let clean_doc = (top(), clean, disturbances(), loads())
@@ -306,7 +364,7 @@ fn scenario_doc() -> BoxedStrategy<String> {
 fn path_clean() -> BoxedStrategy<String> {
     prop_oneof![
         3 => Just("[path]\nbuiltin = \"solea\"\n".to_string()),
-        1 => prop::collection::vec(waypoint(), 2..5)
+        1 => prop::collection::vec(any_waypoint(), 2..5)
             .prop_map(|w| format!("[path]\nwaypoints = [{}]\n", w.join(", "))),
     ]
     .boxed()
@@ -322,7 +380,11 @@ fn top() -> BoxedStrategy<String> {
         .boxed(),
         field("description", Just("\"generated\"".to_string()).boxed()),
         // Cheap periods and durations mostly, so that many accepted cases also run.
-        field("period_s", num(1e-3, 0.05)),
+        // Cheap periods mostly; past 0.25 s the ISO weighting does not apply (and says so).
+        field(
+            "period_s",
+            prop_oneof![19 => num(1e-3, 0.05), 1 => num(0.2, 0.5)].boxed(),
+        ),
         field("substeps", int(1, 12)),
         prop::option::weighted(if hostile() { 0.85 } else { 0.97 }, num(0.01, 1.0))
             .prop_map(|d| d.map_or(String::new(), |d| format!("duration_s = {d}\n")))
@@ -366,7 +428,7 @@ fn doc() -> BoxedStrategy<String> {
         top,
         path(),
         vehicle,
-        controller(ALL_KINDS),
+        controller(all_kinds()),
         table("initial_pose", 0.3, pose),
         table("noise", 0.3, noise),
         table("reference", 0.6, reference()),
