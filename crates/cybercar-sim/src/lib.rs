@@ -33,6 +33,7 @@ pub mod compare;
 pub mod controller;
 pub mod error;
 pub mod finite;
+pub mod geo;
 pub mod input_file;
 pub mod integrate;
 pub mod iso2631;
