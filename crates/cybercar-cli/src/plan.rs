@@ -9,6 +9,7 @@ use cybercar_core::export::{self, BlobScalar};
 use cybercar_core::planner::{plan, Objective, PlanError, PlannerConfig};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory};
 use cybercar_core::Pose;
+use cybercar_sim::geo::{GeoOrigin, GeoRoute};
 use serde::Serialize;
 
 use crate::output::AtomicFile;
@@ -66,7 +67,9 @@ impl From<ObjectiveArg> for Objective {
 #[derive(clap::Args, Debug)]
 pub struct PlanArgs {
     /// Waypoint file: JSON (or TOML if it ends in .toml) with a top-level `waypoints` array of
-    /// objects with x (m), y (m), theta (rad); other keys are ignored.
+    /// objects with x (m), y (m), theta (rad); other keys are ignored. Or a GeoJSON route (a
+    /// name ending in .geojson, or a Feature / FeatureCollection): one LineString of
+    /// [longitude, latitude] and stop Points (docs/routes.md).
     #[arg(
         long,
         value_name = "FILE",
@@ -74,6 +77,10 @@ pub struct PlanArgs {
         conflicts_with = "example"
     )]
     pub waypoints: Option<PathBuf>,
+    /// Origin of a GeoJSON route's local east-north-up frame, latitude and longitude in degrees
+    /// (WGS84); default: the route's first position.
+    #[arg(long, value_name = "LAT,LON", allow_hyphen_values = true, value_parser = parse_origin)]
+    pub origin: Option<GeoOrigin>,
     /// Plan a built-in example instead of a file.
     #[arg(long, value_enum)]
     pub example: Option<Example>,
@@ -115,6 +122,15 @@ pub struct PlanArgs {
     pub steering_max: Option<f64>,
 }
 
+/// `--origin LAT,LON`, checked (one line naming what is wrong).
+fn parse_origin(text: &str) -> Result<GeoOrigin, String> {
+    GeoOrigin::parse(text).map_err(|e| e.to_string())
+}
+
+/// What `plan` planned: the posed waypoints, the trajectory, and the geographic route (`None`
+/// for metric waypoints).
+pub type Planned = (Vec<Pose<f64>>, Trajectory<f64>, Option<GeoRoute>);
+
 /// The command-line option behind a planner configuration field.
 fn option_of(field: &str) -> &str {
     match field {
@@ -140,16 +156,25 @@ fn documented_range(field: &str) -> String {
 }
 
 impl PlanArgs {
-    /// The waypoints the arguments name (a file's, or a built-in example's).
-    pub fn load_waypoints(&self) -> anyhow::Result<(String, Vec<Pose<f64>>)> {
+    /// The waypoints the arguments name (a file's, or a built-in example's), and the
+    /// geographic route they came from (a GeoJSON file's).
+    pub fn load_waypoints(&self) -> anyhow::Result<(String, waypoints::Route)> {
         match (&self.waypoints, self.example) {
             (Some(path), _) => {
-                let w = waypoints::read(path).map_err(InputError::from_display)?;
+                let w =
+                    waypoints::read_route(path, self.origin).map_err(InputError::from_display)?;
                 Ok((path.display().to_string(), w))
             }
-            (None, Some(Example::Solea)) => {
-                Ok(("example solea".to_string(), SOLEA_NUNES_2006.to_vec()))
-            }
+            (None, Some(Example::Solea)) if self.origin.is_some() => Err(InputError::from_display(
+                "--origin applies to GeoJSON routes only, not --example",
+            )),
+            (None, Some(Example::Solea)) => Ok((
+                "example solea".to_string(),
+                waypoints::Route {
+                    poses: SOLEA_NUNES_2006.to_vec(),
+                    geo: None,
+                },
+            )),
             (None, None) => Err(InputError::from_display(
                 "give --waypoints FILE or --example solea",
             )),
@@ -178,10 +203,14 @@ impl PlanArgs {
         c
     }
 
-    /// Loads the waypoints once and plans; returns both (the figures draw the waypoints). Bad
-    /// input becomes an [`InputError`] naming its source.
-    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<(Vec<Pose<f64>>, Trajectory<f64>)> {
-        let (source, points) = self.load_waypoints()?;
+    /// Loads the waypoints once and plans; returns both (the figures draw the waypoints) and
+    /// the geographic route (`None` for metric waypoints). Bad input becomes an [`InputError`]
+    /// naming its source.
+    pub fn waypoints_and_trajectory(
+        &self,
+    ) -> anyhow::Result<Planned> {
+        let (source, route) = self.load_waypoints()?;
+        let points = route.poses;
         crate::waypoints::check_ranges(&points, self.wheelbase)
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         let traj = plan(&points, &self.config()).map_err(|e| match e {
@@ -195,7 +224,7 @@ impl PlanArgs {
         })?;
         cybercar_sim::ranges::check_plan(traj.length(), traj.duration())
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
-        Ok((points, traj))
+        Ok((points, traj, route.geo))
     }
 
     /// The command line that regenerates the export (the Rust source's header): the
@@ -205,6 +234,9 @@ impl PlanArgs {
         match (&self.waypoints, self.example) {
             (Some(p), _) => c.push_str(&format!(" --waypoints {}", p.display())),
             (None, _) => c.push_str(" --example solea"),
+        }
+        if let Some(o) = self.origin {
+            c.push_str(&format!(" --origin {:?},{:?}", o.lat_deg, o.lon_deg));
         }
         if let Some(l) = self.wheelbase {
             c.push_str(&format!(" --wheelbase {l:?}"));
@@ -302,17 +334,21 @@ struct PlanJson {
     total: SegmentSummary<f64>,
     /// The posed waypoints the path goes through, the headings the planner chose included.
     waypoints: Vec<cybercar_core::Pose<f64>>,
+    /// The origin of a GeoJSON route's east-north-up frame (`{"lat", "lon"}`, deg): x is east
+    /// and y north of it, in m. `null` for metric waypoints.
+    origin: Option<GeoOrigin>,
 }
 
 /// Runs `cybercar plan`.
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    let (points, traj) = args.waypoints_and_trajectory()?;
+    let (points, traj, geo) = args.waypoints_and_trajectory()?;
     // Render completely first, then write once: no half-written output.
     let text = if args.json {
         let doc = PlanJson {
             segments: traj.segment_summaries().collect(),
             total: traj.total_summary(),
             waypoints: points.clone(),
+            origin: geo.as_ref().map(|g| g.origin),
         };
         let mut s = serde_json::to_string(&doc).context("encoding the plan as JSON")?;
         s.push('\n');
@@ -327,7 +363,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     }
     if let Some(dir) = &args.figures {
         let comparison = args.comparison(&points);
-        crate::figures::write_plan_figures(&traj, &points, &comparison, dir)
+        crate::figures::write_plan_figures(&traj, &points, &comparison, geo.as_ref(), dir)
             .with_context(|| format!("--figures {}", dir.display()))?;
     }
     let bytes = if to_stdout {

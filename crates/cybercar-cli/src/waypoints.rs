@@ -1,6 +1,8 @@
 //! Reading waypoint files: JSON or TOML with a top-level `waypoints` array of {x, y, theta};
 //! a waypoint's `theta` may be left out, and the planner chooses it
-//! ([`cybercar_core::planner::headings`]).
+//! ([`cybercar_core::planner::headings`]). A GeoJSON route (a name ending in `.geojson`, or JSON
+//! whose `"type"` is `Feature` or `FeatureCollection`) is read by [`cybercar_sim::geo`] into
+//! metric waypoints of its local east-north-up frame.
 
 use std::path::Path;
 
@@ -43,6 +45,22 @@ pub enum WaypointFileError {
         /// The parser's message, on one line.
         message: String,
     },
+    /// The file is GeoJSON but not a route (or `--origin` is out of range).
+    #[error("{path}: {source}")]
+    Geo {
+        /// The file.
+        path: String,
+        /// What is wrong, naming the position or point.
+        source: cybercar_sim::geo::GeoError,
+    },
+    /// `--origin` was given for a metric waypoint file.
+    #[error(
+        "{path}: --origin applies to GeoJSON routes only; this file's waypoints are in metres"
+    )]
+    OriginOfMetric {
+        /// The file.
+        path: String,
+    },
     /// The waypoints cannot be posed (a heading to choose where the path doubles back, two at
     /// one place, too few).
     #[error("{path}: {source}")]
@@ -81,14 +99,50 @@ pub fn check_ranges(
     Ok(())
 }
 
-/// Reads the waypoints of `path`: TOML if the name ends in `.toml`, JSON otherwise.
-pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
+/// A waypoint file as read: the posed waypoints and, for a GeoJSON route, the route (its origin
+/// and stops).
+#[derive(Debug)]
+pub struct Route {
+    /// The posed waypoints, m and rad (headings the planner chose included).
+    pub poses: Vec<Pose<f64>>,
+    /// The geographic route, `None` for a metric waypoint file.
+    pub geo: Option<cybercar_sim::geo::GeoRoute>,
+}
+
+/// Reads the waypoints of `path`: a GeoJSON route (in the frame of `origin`, default its first
+/// position), TOML if the name ends in `.toml`, JSON otherwise.
+pub fn read_route(
+    path: &Path,
+    origin: Option<cybercar_sim::geo::GeoOrigin>,
+) -> Result<Route, WaypointFileError> {
     let shown = path.display().to_string();
     let text =
         cybercar_sim::input_file::read_bounded(path).map_err(|source| WaypointFileError::Read {
             path: shown.clone(),
             source,
         })?;
+    let pose = |points: &[cybercar_core::planner::Waypoint]| {
+        cybercar_core::planner::pose_waypoints(points).map_err(|source| {
+            WaypointFileError::Waypoints {
+                path: shown.clone(),
+                source,
+            }
+        })
+    };
+    if cybercar_sim::geo::is_geojson(path, &text) {
+        let geo =
+            cybercar_sim::geo::parse(&text, origin).map_err(|source| WaypointFileError::Geo {
+                path: shown.clone(),
+                source,
+            })?;
+        return Ok(Route {
+            poses: pose(&geo.waypoints)?,
+            geo: Some(geo),
+        });
+    }
+    if origin.is_some() {
+        return Err(WaypointFileError::OriginOfMetric { path: shown });
+    }
     let is_toml = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
@@ -115,8 +169,8 @@ pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
             theta: w.theta,
         })
         .collect();
-    cybercar_core::planner::pose_waypoints(&points).map_err(|source| WaypointFileError::Waypoints {
-        path: shown,
-        source,
+    Ok(Route {
+        poses: pose(&points)?,
+        geo: None,
     })
 }

@@ -5,11 +5,12 @@
 //! longitudinal, Figs. 4, 11, 15), `errors.png` (Figs. 10, 14, 17) and `steering.png` (Figs. 9,
 //! 13); for the AGV, `velocity.png`, `direction.png`, `motors.png` and `errors.png` (Soysal Figs.
 //! 5-8), plus `path.png` when it drove a planned path. From a plan ([`plan_figures`]): `path.png`,
-//! `velocity.png`, `accelerations.png`. Every axis names its unit; the legend tells desired
+//! `velocity.png`, `accelerations.png` (and `route.png` of a geographic route, [`route`]). Every axis names its unit; the legend tells desired
 //! (dashed) from real (solid). Files are [`FIGURE_SIZE`] pixels, written to a temporary name and
 //! renamed.
 
 mod render;
+pub mod route;
 pub mod signals;
 
 use std::path::{Path, PathBuf};
@@ -533,11 +534,12 @@ fn thin(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
 }
 
 /// Samples `traj` and writes [`plan_figures`] into `dir`, plus [`speed_profiles_figure`] of
-/// `comparison` when it is not empty.
+/// `comparison` when it is not empty and [`route::route_figure`] of a geographic `route`.
 pub fn write_plan_figures(
     traj: &cybercar_core::trajectory::Trajectory<f64>,
     waypoints: &[cybercar_core::Pose<f64>],
     comparison: &[(String, cybercar_core::trajectory::Trajectory<f64>)],
+    route: Option<&cybercar_sim::geo::GeoRoute>,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, FigureError> {
     let samples: Vec<RefSample<f64>> = traj.samples(PLAN_SAMPLE_S).collect();
@@ -545,6 +547,9 @@ pub fn write_plan_figures(
     let mut figures = plan_figures(&samples, &wps);
     if !comparison.is_empty() {
         figures.push(speed_profiles_figure(comparison));
+    }
+    if let Some(route) = route {
+        figures.push(route::route_figure(&samples, &wps, route));
     }
     write_figures(&figures, dir, crate::output::interrupt_flag())
 }
