@@ -206,9 +206,7 @@ impl PlanArgs {
     /// Loads the waypoints once and plans; returns both (the figures draw the waypoints) and
     /// the geographic route (`None` for metric waypoints). Bad input becomes an [`InputError`]
     /// naming its source.
-    pub fn waypoints_and_trajectory(
-        &self,
-    ) -> anyhow::Result<Planned> {
+    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<Planned> {
         let (source, route) = self.load_waypoints()?;
         let points = route.poses;
         crate::waypoints::check_ranges(&points, self.wheelbase)

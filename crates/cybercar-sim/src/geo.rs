@@ -25,13 +25,13 @@ use std::path::Path;
 
 use cybercar_core::planner::Waypoint;
 use geojson::{Feature, GeoJson, GeometryValue};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Farthest a stop Point may lie from its route vertex, m (in the local frame).
 pub const STOP_SNAP_M: f64 = 1.0;
 
 /// The origin of a local east-north-up frame: latitude and longitude on WGS84, degrees.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GeoOrigin {
     /// Latitude, deg (north positive, -90 to 90).
     #[serde(rename = "lat")]
@@ -100,7 +100,7 @@ impl GeoOrigin {
 }
 
 /// A stop of a route: at a waypoint, with a dwell time.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GeoStop {
     /// The index of the route vertex (the waypoint) it marks.
     pub waypoint: usize,
@@ -111,7 +111,7 @@ pub struct GeoStop {
 }
 
 /// A route read from GeoJSON: metric waypoints in the origin's ENU frame, and its stops.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GeoRoute {
     /// The frame's origin.
     pub origin: GeoOrigin,

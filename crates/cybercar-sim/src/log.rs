@@ -58,6 +58,10 @@ pub struct RunLog {
     pub waypoints: Vec<[f64; 3]>,
     /// Metric values keyed as in the reference file's "metrics" object; `None` where not applicable.
     pub metrics: Metrics,
+    /// The geographic route the path was planned on (its origin and stops; the path's x is
+    /// east and y north of the origin, m); `None` (and left out of the JSON) for metric paths.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geo: Option<crate::geo::GeoRoute>,
 }
 
 impl RunLog {

@@ -9,6 +9,11 @@
 //! | `rounded-rectangle` | a 23 m x 16 m block, 3 m corner turns, not closed | 70.4 m, 66.7 s |
 //! | `chicane` | a 70 m straight with two opposite 3 m lane changes over 12 m | 71.0 m, 55.0 s |
 //! | `campus-loop` | straight, 45 deg bend, curve, U-turn at the top, back down | 81.7 m, 79.8 s |
+//! | `campus-shuttle` | a GeoJSON route on the Polo II campus, Coimbra, two stops (`routes/`) | 454.1 m, 193.7 s |
+//!
+//! `campus-shuttle` is geographic ([`crate::geo`]): [`builtin_route`] gives its origin and stops,
+//! and its waypoints are in the east-north-up frame of its first position (or of `[path]
+//! origin`).
 //!
 //! Every path starts and ends at rest (the planner's trajectories do) and keeps the car's
 //! 2 m wheelbase within the 1 rad steering limit with the default planner settings; none closes on
@@ -30,9 +35,31 @@ const FILES: &[(&str, &str)] = &[
     ("campus-loop", include_str!("../paths/campus-loop.json")),
 ];
 
+/// The built-in geographic routes: name, GeoJSON text.
+const ROUTES: &[(&str, &str)] = &[(
+    "campus-shuttle",
+    include_str!("../routes/campus-shuttle.geojson"),
+)];
+
 /// Names of the built-in paths, the paper's first.
 pub fn builtin_path_names() -> impl Iterator<Item = &'static str> {
-    core::iter::once("solea").chain(FILES.iter().map(|(n, _)| *n))
+    core::iter::once("solea")
+        .chain(FILES.iter().map(|(n, _)| *n))
+        .chain(ROUTES.iter().map(|(n, _)| *n))
+}
+
+/// The geographic route of a built-in path in the frame of `origin` (default its first
+/// position); `None` for a metric one.
+pub fn builtin_route(
+    name: &str,
+    origin: Option<crate::geo::GeoOrigin>,
+) -> Result<Option<crate::geo::GeoRoute>, SimError> {
+    let Some((_, text)) = ROUTES.iter().find(|(n, _)| *n == name) else {
+        return Ok(None);
+    };
+    crate::geo::parse(text, origin)
+        .map(Some)
+        .map_err(|e| SimError::invalid("path.builtin", format!("{name}: {e}")))
 }
 
 #[derive(Deserialize)]
@@ -52,6 +79,9 @@ struct File {
 pub fn builtin_path(name: &str) -> Result<Vec<Pose<f64>>, SimError> {
     if name == "solea" {
         return Ok(SOLEA_NUNES_2006.to_vec());
+    }
+    if let Some(route) = builtin_route(name, None)? {
+        return Ok(cybercar_core::planner::pose_waypoints(&route.waypoints)?);
     }
     let unknown = || {
         let known: Vec<&str> = builtin_path_names().collect();
@@ -86,7 +116,13 @@ mod tests {
         let names: Vec<_> = builtin_path_names().collect();
         assert_eq!(
             names,
-            ["solea", "rounded-rectangle", "chicane", "campus-loop"]
+            [
+                "solea",
+                "rounded-rectangle",
+                "chicane",
+                "campus-loop",
+                "campus-shuttle"
+            ]
         );
         for name in names {
             let w = builtin_path(name).unwrap();

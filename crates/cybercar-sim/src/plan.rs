@@ -18,6 +18,7 @@ pub struct Plan {
     trajectory: Trajectory<f64>,
     polyline: Vec<[f64; 2]>,
     waypoints: Vec<[f64; 3]>,
+    geo: Option<crate::geo::GeoRoute>,
 }
 
 impl Plan {
@@ -29,13 +30,15 @@ impl Plan {
         let Some(spec) = &sc.path else {
             return Ok(None);
         };
-        let poses: Vec<Pose<f64>> = match &spec.waypoints {
-            Some(w) => {
+        let geo = spec.geo_route()?;
+        let poses: Vec<Pose<f64>> = match (&geo, &spec.waypoints) {
+            (Some(route), _) => cybercar_core::planner::pose_waypoints(&route.waypoints)?,
+            (None, Some(w)) => {
                 let free: Vec<cybercar_core::planner::Waypoint> =
                     w.iter().map(|&p| p.into()).collect();
                 cybercar_core::planner::pose_waypoints(&free)?
             }
-            None => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?,
+            (None, None) => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?,
         };
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
         let cfg = spec.planner_config(PlannerConfig {
@@ -54,6 +57,7 @@ impl Plan {
             trajectory,
             polyline,
             waypoints,
+            geo,
         }))
     }
 
@@ -86,5 +90,11 @@ impl Plan {
     /// The waypoints, x m, y m, theta rad.
     pub fn waypoints(&self) -> &[[f64; 3]] {
         &self.waypoints
+    }
+
+    /// The geographic route the waypoints came from (its origin and stops); `None` for metric
+    /// waypoints.
+    pub fn geo(&self) -> Option<&crate::geo::GeoRoute> {
+        self.geo.as_ref()
     }
 }

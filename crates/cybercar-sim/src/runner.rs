@@ -659,6 +659,7 @@ impl<'p> Simulation<'p> {
             Some(p) => (p.polyline().to_vec(), p.waypoints().to_vec()),
             None => (Vec::new(), Vec::new()),
         };
+        let geo = self.plan.and_then(|p| p.geo().cloned());
         let mut channels = match self.rig {
             Rig::Car { log, .. } => vec![
                 log.reference.into_channel(),
@@ -707,6 +708,7 @@ impl<'p> Simulation<'p> {
             planned_path,
             waypoints,
             metrics,
+            geo,
         }
     }
 }

@@ -7,7 +7,8 @@
 //! substeps = 1              # integration sub-steps per period
 //! seed = 1
 //! log_decimation = 10       # keep every 10th sample in the log (metrics use every step)
-//! [path]                    # the planned trajectory: builtin = "solea" or waypoints = [[x, y, theta], [x, y], ...]
+//! [path]                    # the planned trajectory: builtin = "solea", waypoints = [[x, y, theta], [x, y], ...]
+//!                           # or waypoints_file = "route.geojson" (docs/routes.md)
 //! builtin = "solea"
 //! [car]                     # or [agv]: exactly one vehicle table
 //! wheelbase_m = 2.0
@@ -148,6 +149,15 @@ pub struct PathSpec {
     /// [`cybercar_core::planner::headings`]).
     #[serde(default, deserialize_with = "waypoint_list")]
     pub waypoints: Option<Vec<PathWaypoint>>,
+    /// A GeoJSON route file ([`crate::geo`]; docs/routes.md), relative to the scenario file
+    /// (made so when [`Scenario::load`] reads one) or else to the working directory.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints_file: Option<String>,
+    /// Origin of a geographic route's east-north-up frame, `[latitude deg, longitude deg]`
+    /// (WGS84); default: the route's first position. Only with `waypoints_file` or a geographic
+    /// `builtin` (`campus-shuttle`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<[f64; 2]>,
     /// Planner objective: `"paper"` (default, Table 2's loop), `"min-time"` or
     /// `"peaks-only"` (comparison only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -173,11 +183,11 @@ impl PathSpec {
     /// [`PathSpec::WAYPOINT_RANGES`]).
     fn validate(&self) -> Result<(), SimError> {
         self.planner_config(cybercar_core::planner::PlannerConfig::default())?;
-        match (&self.builtin, &self.waypoints) {
-            (Some(b), None) => {
+        match (&self.builtin, &self.waypoints, &self.waypoints_file) {
+            (Some(b), None, None) => {
                 crate::paths::builtin_path(b)?;
             }
-            (None, Some(w)) => {
+            (None, Some(w), None) => {
                 if w.len() < 2 {
                     return Err(SimError::invalid(
                         "path.waypoints",
@@ -185,14 +195,64 @@ impl PathSpec {
                     ));
                 }
             }
+            (None, None, Some(_)) => {}
             _ => {
                 return Err(SimError::invalid(
                     "path",
-                    "give either `builtin` or `waypoints`",
+                    "give one of `builtin`, `waypoints` or `waypoints_file`",
                 ))
             }
         }
+        let geo = self.geo_route()?;
+        if self.origin.is_some() && geo.is_none() {
+            return Err(SimError::invalid(
+                "path.origin",
+                "applies to a geographic route (`waypoints_file` or builtin `campus-shuttle`) only",
+            ));
+        }
+        if let Some(route) = geo {
+            if route.waypoints.len() > MAX_WAYPOINTS {
+                return Err(SimError::invalid(
+                    "path.waypoints_file",
+                    format!(
+                        "{} waypoints, at most {MAX_WAYPOINTS}",
+                        route.waypoints.len()
+                    ),
+                ));
+            }
+            for (i, w) in route.waypoints.iter().enumerate() {
+                check_all(
+                    PathSpec::WAYPOINT_RANGES,
+                    &PathWaypoint {
+                        x: w.x,
+                        y: w.y,
+                        theta: None,
+                    },
+                    &format!("path.waypoints_file: waypoint {i} (m from the origin)"),
+                )?;
+            }
+        }
         Ok(())
+    }
+
+    /// The geographic route of this path, in the frame of `origin`: the GeoJSON file of
+    /// `waypoints_file`, or a geographic built-in's; `None` for metric waypoints. Errors name
+    /// `path.waypoints_file` (or `path.origin`) and say what is wrong, one line.
+    pub fn geo_route(&self) -> Result<Option<crate::geo::GeoRoute>, SimError> {
+        let origin = self
+            .origin
+            .map(|[lat, lon]| crate::geo::GeoOrigin::new(lat, lon))
+            .transpose()
+            .map_err(|e| SimError::invalid("path.origin", e.to_string()))?;
+        if let Some(file) = &self.waypoints_file {
+            return crate::geo::read(std::path::Path::new(file), origin)
+                .map(Some)
+                .map_err(|e| SimError::invalid("path.waypoints_file", e.to_string()));
+        }
+        match &self.builtin {
+            Some(b) => crate::paths::builtin_route(b, origin),
+            None => Ok(None),
+        }
     }
 
     /// The ranges of one waypoint `[x m, y m, theta rad]` of [`PathSpec::waypoints`] (its errors
@@ -565,6 +625,10 @@ const BUILTINS: &[(&str, &str)] = &[
     ("soysal-fig7", include_str!("../scenarios/soysal-fig7.toml")),
     ("soysal-fig8", include_str!("../scenarios/soysal-fig8.toml")),
     ("agv-cascade", include_str!("../scenarios/agv-cascade.toml")),
+    (
+        "campus-shuttle",
+        include_str!("../scenarios/campus-shuttle.toml"),
+    ),
 ];
 
 /// Names of the built-in scenarios, in `cybercar list` order.
@@ -579,12 +643,30 @@ pub fn builtin_source(name: &str) -> Option<&'static str> {
 
 impl Scenario {
     /// Parses and validates TOML; `origin` (a path or built-in name) goes into error messages.
+    /// A relative `[path] waypoints_file` is read from the working directory.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, SimError> {
-        let s: Scenario = toml::from_str(text).map_err(|e| SimError::Parse {
+        Scenario::from_toml_in(text, origin, None)
+    }
+
+    /// As [`Scenario::from_toml`], with a relative `[path] waypoints_file` taken relative to
+    /// `dir` (the scenario file's directory) and rewritten so.
+    pub fn from_toml_in(
+        text: &str,
+        origin: &str,
+        dir: Option<&std::path::Path>,
+    ) -> Result<Self, SimError> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| SimError::Parse {
             origin: origin.to_string(),
             message: locate::parse_message(&e, text),
             source: Some(Box::new(e)),
         })?;
+        if let (Some(dir), Some(file)) =
+            (dir, s.path.as_mut().and_then(|p| p.waypoints_file.as_mut()))
+        {
+            if std::path::Path::new(file.as_str()).is_relative() {
+                *file = dir.join(file.as_str()).display().to_string();
+            }
+        }
         s.validate().map_err(|e| match e {
             SimError::InvalidParameter { name, reason } => {
                 let reason = match locate::parameter_line(text, &name) {
@@ -618,7 +700,7 @@ impl Scenario {
             path: name_or_path.to_string(),
             source: std::sync::Arc::new(e),
         })?;
-        Scenario::from_toml(&text, name_or_path)
+        Scenario::from_toml_in(&text, name_or_path, path.parent())
     }
 
     /// Whether this scenario drives the AGV.
@@ -818,7 +900,7 @@ mod tests {
             let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(s.name, name);
         }
-        assert_eq!(builtin_names().count(), 16);
+        assert_eq!(builtin_names().count(), 17);
     }
 
     #[test]

@@ -76,6 +76,7 @@ fn agv_log() -> RunLog {
         planned_path: vec![],
         waypoints: vec![],
         metrics: Default::default(),
+        geo: None,
     }
 }
 

@@ -49,6 +49,7 @@ pub(crate) fn synthetic_log(n: usize, dt: f64) -> RunLog {
         planned_path: x.iter().zip(&y).map(|(a, b)| [*a, *b]).collect(),
         waypoints: vec![[0.0, 0.0, 0.0], [10.0, 10.0, std::f64::consts::FRAC_PI_2]],
         metrics: Map::new(),
+        geo: None,
     }
 }
 
