@@ -11,12 +11,15 @@
 //! - one signal channel per [`RunLog`] channel (`/reference`, `/state`, `/command`, `/errors`,
 //!   `/controller`): message `cybercar.<Topic>` with a `timestamp` and one `double` per field (the
 //!   log's field names, SI units), its schema built at run time ([`messages::SignalSchema`]), for
-//!   the Plot panel.
+//!   the Plot panel;
+//! - on a geographic route, `/fix` (`foxglove.LocationFix`, each kept sample) and `/route`
+//!   (`foxglove.GeoJSON`, once) for the Map panel ([`geo`]).
 //!
 //! `--decimate N` keeps every N-th sample (and the last) on `/tf` and the signal channels.
 //! The file is written under a temporary name and renamed once the writer has closed it without
 //! error; an I/O error anywhere in the writing fails the run and leaves nothing.
 
+pub mod geo;
 pub mod live;
 pub mod messages;
 
@@ -280,7 +283,8 @@ impl<'a> Prepared<'a> {
     /// The messages [`publish`] sends: the scene, one per kept sample on `/tf` and each signal
     /// channel, and the trail's.
     pub fn message_count(&self) -> u64 {
-        1 + (self.kept.len() * (1 + self.signals.len()) + self.trail_at.len()) as u64
+        let geo = self.log.geo.as_ref().map_or(0, |_| 1 + self.kept.len());
+        1 + (self.kept.len() * (1 + self.signals.len()) + self.trail_at.len() + geo) as u64
     }
 
     /// The `/scene` message, stamped at the first kept sample.
@@ -295,10 +299,12 @@ pub struct RunChannels {
     scene: Arc<Channel<SceneUpdate>>,
     trail: Channel<PosesInFrame>,
     signals: Vec<Arc<RawChannel>>,
+    geo: Option<geo::GeoChannels>,
 }
 
 impl RunChannels {
-    /// Creates `/tf`, `/scene`, `/trail` and one signal channel per log channel on `ctx`.
+    /// Creates `/tf`, `/scene`, `/trail` and one signal channel per log channel on `ctx` (and
+    /// `/fix`, `/route` for a geographic route).
     pub fn new(ctx: &Arc<Context>, run: &Prepared<'_>) -> Result<Self, McapLogError> {
         let signals = run
             .log
@@ -317,6 +323,7 @@ impl RunChannels {
             scene: Arc::new(ctx.channel_builder("/scene").build()),
             trail: ctx.channel_builder("/trail").build(),
             signals,
+            geo: run.log.geo.as_ref().map(|_| geo::GeoChannels::new(ctx)),
         })
     }
 
@@ -341,6 +348,10 @@ pub fn publish(
     channels
         .scene
         .log_with_meta(&run.scene(), PartialMetadata::with_log_time(first_ns));
+    let geo = channels.geo.as_ref().zip(log.geo.as_ref());
+    if let Some((g, route)) = geo {
+        g.log_route(route, first_ns);
+    }
     let mut trail_poses: Vec<Pose> = Vec::with_capacity(run.trail_at.len());
     let mut next_trail = 0usize;
     let mut buf = Vec::with_capacity(256);
@@ -353,6 +364,9 @@ pub fn publish(
         channels
             .tf
             .log_with_time(&messages::transform(ns, x, y, yaw), ns);
+        if let Some((g, route)) = geo {
+            g.log_fix(route, ns, x, y, yaw);
+        }
         for ((raw, schema), ch) in channels.signals.iter().zip(&run.signals).zip(&log.channels) {
             schema.encode(&mut buf, ns, ch.data.iter().map(|col| col[k]));
             raw.log_with_meta(&buf, PartialMetadata::with_log_time(ns));
