@@ -12,6 +12,7 @@ use pyo3::types::{PyDict, PyMapping, PySequence};
 
 use crate::convert::rows_to_array;
 use crate::errors::{detached, guarded, Failure};
+use cybercar_sim::geo::{GeoOrigin, GeoRoute};
 
 /// The planner options, by the field names of the Rust `PlannerConfig` (and the same defaults).
 const OPTIONS: [&str; 13] = [
@@ -211,24 +212,98 @@ fn summary_dict<'py>(py: Python<'py>, s: &SegmentSummary<f64>) -> PyResult<Bound
     Ok(d)
 }
 
+/// A geographic route from `obj` when it is one: a path to a GeoJSON file (an `os.PathLike`,
+/// or a `str` naming a file or ending in `.geojson` / `.json`), or a GeoJSON dict (`"type"`
+/// `Feature` or `FeatureCollection`); `None` otherwise. A path to anything but GeoJSON is a
+/// `PlanError` naming it.
+fn geo_route_from(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    origin: Option<GeoOrigin>,
+) -> PyResult<Option<GeoRoute>> {
+    let bad = |msg: String| Failure::Plan(msg).into_pyerr(py);
+    let names_a_file = |s: &str| {
+        let p = std::path::Path::new(s);
+        p.is_file()
+            || p.extension().is_some_and(|e| {
+                e.eq_ignore_ascii_case("geojson") || e.eq_ignore_ascii_case("json")
+            })
+    };
+    let is_path = obj.hasattr("__fspath__")?
+        || obj
+            .cast::<pyo3::types::PyString>()
+            .ok()
+            .and_then(|s| s.extract::<String>().ok())
+            .is_some_and(|s| names_a_file(&s));
+    if is_path {
+        let path: std::path::PathBuf = obj.extract()?;
+        let shown = path.display().to_string();
+        let text = cybercar_sim::input_file::read_bounded(&path)
+            .map_err(|e| bad(format!("{shown}: cannot read: {e}")))?;
+        if !cybercar_sim::geo::is_geojson(&path, &text) {
+            return Err(bad(format!(
+                "{shown}: not a GeoJSON route (a .geojson file or a Feature / FeatureCollection);                  give metric waypoints as a list of dicts or an array"
+            )));
+        }
+        return cybercar_sim::geo::parse(&text, origin)
+            .map(Some)
+            .map_err(|e| bad(format!("{shown}: {e}")));
+    }
+    let is_geojson_dict = obj.cast::<PyMapping>().is_ok_and(|m| {
+        m.get_item("type")
+            .and_then(|t| t.extract::<String>())
+            .is_ok_and(|t| t == "Feature" || t == "FeatureCollection")
+    });
+    if is_geojson_dict {
+        let text: String = py
+            .import("json")?
+            .call_method1("dumps", (obj,))
+            .and_then(|t| t.extract())
+            .map_err(|e| bad(format!("the GeoJSON dict does not encode as JSON: {e}")))?;
+        return cybercar_sim::geo::parse(&text, origin)
+            .map(Some)
+            .map_err(|e| bad(e.to_string()));
+    }
+    Ok(None)
+}
+
 /// Plans a comfortable trajectory through posed waypoints (Solea & Nunes 2006, Table 2), as
 /// `cybercar plan` does.
 ///
 /// `waypoints`: a list of dicts with `x`, `y` (m) and `theta` (rad; left out or `None`: the
-/// planner chooses it, `Trajectory.waypoints` reports it), or an (n, 3) or (n, 2) array.
+/// planner chooses it, `Trajectory.waypoints` reports it), or an (n, 3) or (n, 2) array; or a
+/// GeoJSON route (docs/routes.md): a path to a `.geojson` file (or any JSON file of a Feature or
+/// FeatureCollection), or such a dict, planned in its east-north-up frame (x east, y north, m)
+/// from `origin` = `(lat, lon)` in degrees (WGS84; default the route's first position).
 /// `options`: the fields of the Rust `PlannerConfig` (`awx_nominal`, `aw_segment_max`,
 /// `aw_total_target`, `time_growth`, `accel_peak_max`, `lateral_design`, `speed_decrease`,
 /// `max_iterations`, `wheelbase`), defaults as there (see `planner_defaults()`).
 /// Raises `PlanError` (a `ValueError`) when the waypoints or options cannot give a trajectory.
 #[pyfunction]
-#[pyo3(signature = (waypoints, **options))]
+#[pyo3(signature = (waypoints, *, origin = None, **options))]
 pub fn plan(
     py: Python<'_>,
     waypoints: &Bound<'_, PyAny>,
+    origin: Option<(f64, f64)>,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Trajectory> {
     let config = config_from_options(py, options)?;
-    let points = waypoints_from(py, waypoints)?;
+    let origin = origin
+        .map(|(lat, lon)| GeoOrigin::new(lat, lon))
+        .transpose()
+        .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?;
+    let geo = geo_route_from(py, waypoints, origin)?;
+    let points = match &geo {
+        Some(route) => cybercar_core::planner::pose_waypoints(&route.waypoints)
+            .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?,
+        None if origin.is_some() => {
+            return Err(Failure::Plan(
+                "origin applies to GeoJSON routes only; these waypoints are in metres".into(),
+            )
+            .into_pyerr(py))
+        }
+        None => waypoints_from(py, waypoints)?,
+    };
     let traj = detached(py, || {
         plan_core(&points, &config).map_err(|e| Failure::Plan(e.to_string()))
     })?;
@@ -236,6 +311,7 @@ pub fn plan(
         inner: traj,
         waypoints: points.iter().map(|p| [p.x, p.y, p.theta]).collect(),
         config,
+        geo,
     })
 }
 
@@ -443,6 +519,8 @@ pub struct Trajectory {
     inner: CoreTrajectory<f64>,
     waypoints: Vec<[f64; 3]>,
     config: PlannerConfig,
+    /// The geographic route planned on (`None` for metric waypoints).
+    geo: Option<GeoRoute>,
 }
 
 impl Trajectory {
@@ -503,6 +581,15 @@ impl Trajectory {
             .into_any()
     }
 
+    /// The origin `(lat, lon)` in degrees (WGS84) of a geographic route's east-north-up frame
+    /// (x east, y north of it, m); `None` for metric waypoints.
+    #[getter]
+    fn origin(&self) -> Option<(f64, f64)> {
+        self.geo
+            .as_ref()
+            .map(|g| (g.origin.lat_deg, g.origin.lon_deg))
+    }
+
     /// The planner options this trajectory was planned with.
     #[getter]
     fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -541,7 +628,8 @@ impl Trajectory {
     }
 
     /// Every reference signal at 0, dt, 2 dt, ... and t_fin, as float64 arrays keyed t, x, y,
-    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units).
+    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units); on a
+    /// geographic route also lat and lon (deg, WGS84: each sample's x, y converted back).
     fn sample<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyDict>> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(
@@ -595,23 +683,47 @@ impl Trajectory {
             "steering",
             "s",
         ];
+        let geodetic = self.geo.as_ref().map(|g| {
+            let (xs, ys) = (&columns[1], &columns[2]);
+            let (mut lat, mut lon) = (Vec::with_capacity(xs.len()), Vec::with_capacity(xs.len()));
+            for (&x, &y) in xs.iter().zip(ys) {
+                let [a, b] = g.origin.to_geodetic(x, y);
+                lat.push(a);
+                lon.push(b);
+            }
+            (lat, lon)
+        });
         let d = PyDict::new(py);
         for (name, col) in names.into_iter().zip(columns) {
             d.set_item(name, col.into_pyarray(py))?;
         }
+        if let Some((lat, lon)) = geodetic {
+            d.set_item("lat", lat.into_pyarray(py))?;
+            d.set_item("lon", lon.into_pyarray(py))?;
+        }
         Ok(d)
     }
 
-    /// Pickles as `functools.partial(plan, **options)(waypoints)`: unpickling re-plans, which is
-    /// deterministic, so the copy equals the original.
+    /// Pickles as `functools.partial(plan, **options)(waypoints)` (a geographic route as
+    /// `functools.partial(plan, origin=origin, **options)(route as a GeoJSON dict)`): unpickling
+    /// re-plans, which is deterministic, so the copy equals the original.
     fn __reduce__<'py>(
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
         let plan_fn = py.import("cybercar._cybercar")?.getattr("plan")?;
         let partial = py.import("functools")?.getattr("partial")?;
-        let remake = partial.call((plan_fn,), Some(&config_to_dict(py, &self.config)?))?;
-        Ok((remake, (rows_to_array(py, &self.waypoints)?,)))
+        let options = config_to_dict(py, &self.config)?;
+        let arg = match &self.geo {
+            Some(g) => {
+                options.set_item("origin", (g.origin.lat_deg, g.origin.lon_deg))?;
+                py.import("json")?
+                    .call_method1("loads", (g.to_geojson(),))?
+            }
+            None => rows_to_array(py, &self.waypoints)?,
+        };
+        let remake = partial.call((plan_fn,), Some(&options))?;
+        Ok((remake, (arg,)))
     }
 
     fn __repr__(&self) -> String {
