@@ -3,11 +3,12 @@
 //! From a run ([`run_figures`]): for the car, `path.png` (x-y path with waypoints, Figs. 2, 12),
 //! `velocity.png` (linear and angular velocity, Fig. 3), `accelerations.png` (lateral and
 //! longitudinal, Figs. 4, 11, 15), `errors.png` (Figs. 10, 14, 17) and `steering.png` (Figs. 9,
-//! 13); for the AGV, `velocity.png`, `direction.png`, `motors.png` and `errors.png` (Soysal Figs.
-//! 5-8), plus `path.png` when it drove a planned path. From a plan ([`plan_figures`]): `path.png`,
-//! `velocity.png`, `accelerations.png` (and `route.png` of a geographic route, [`route`]). Every axis names its unit; the legend tells desired
-//! (dashed) from real (solid). Files are [`FIGURE_SIZE`] pixels, written to a temporary name and
-//! renamed.
+//! 13), and `route.png` on a geographic route ([`route`]); for the AGV, `velocity.png`,
+//! `direction.png`, `motors.png` and `errors.png` (Soysal Figs. 5-8), plus `path.png` when it
+//! drove a planned path. From a plan ([`plan_figures`]): `path.png`, `velocity.png`,
+//! `accelerations.png` (and `route.png` of a geographic route). Every axis names its unit; the
+//! legend tells desired (dashed) from real (solid). Files are [`FIGURE_SIZE`] pixels, written to
+//! a temporary name and renamed.
 
 mod render;
 pub mod route;
@@ -410,6 +411,7 @@ pub fn run_figures(log: &RunLog) -> Result<Vec<Figure>, FigureError> {
             accelerations_figure(log, &l),
             errors_figure(log),
             steering_figure(log, &l),
+            route::run_route_figure(log, &l),
         ],
         VehicleKind::Agv => vec![
             if log.planned_path.is_empty() {

@@ -1,17 +1,19 @@
-//! `route.png` of a geographic route: the planned path in the route's east-north-up frame (x
-//! east, y north, m from the origin), every vertex numbered, and each stop ringed and named with
-//! its dwell time.
+//! `route.png` of a geographic route: the planned path (and a run's driven one) in the route's
+//! east-north-up frame (x east, y north, m from the origin), every vertex numbered, and each stop
+//! ringed and named with its dwell time.
 
 use cybercar_core::reference::RefSample;
 use cybercar_sim::geo::GeoRoute;
+use cybercar_sim::RunLog;
 
-use super::{xy, Figure, Panel, Series, SeriesKind};
+use super::signals::{thin, Lookup};
+use super::{xy, Figure, Panel, Series, SeriesKind, MAX_POINTS};
 
 /// Radius of the ring drawn round a stop, m (a bus-stop's few metres, visible at route scale).
 const STOP_RING_M: f64 = 4.0;
 
-/// The route figure of `route` from trajectory samples (ascending `t`) and the posed waypoints
-/// (x m, y m, theta rad; the route's vertices in order).
+/// The route figure of a plan: `route` from trajectory samples (ascending `t`) and the posed
+/// waypoints (x m, y m, theta rad; the route's vertices in order).
 pub fn route_figure(
     samples: &[RefSample<f64>],
     waypoints: &[[f64; 3]],
@@ -19,11 +21,43 @@ pub fn route_figure(
 ) -> Figure {
     let x: Vec<f64> = samples.iter().map(|s| s.pose.x).collect();
     let y: Vec<f64> = samples.iter().map(|s| s.pose.y).collect();
+    figure(xy(&x, &y), None, waypoints, route)
+}
+
+/// The route figure of a run on a geographic route (`None` for other runs): the planned path,
+/// the driven one, the vertices and the stops.
+pub fn run_route_figure(log: &RunLog, l: &Lookup) -> Option<Figure> {
+    let route = log.geo.as_ref()?;
+    let planned: Vec<(f64, f64)> = log.planned_path.iter().map(|p| (p[0], p[1])).collect();
+    let driven = xy(l.state("x")?, l.state("y")?);
+    let mut f = figure(
+        thin(&planned, MAX_POINTS),
+        Some(driven),
+        &log.waypoints,
+        route,
+    );
+    f.title = format!("{}: {}", log.scenario, f.title);
+    Some(f)
+}
+
+fn figure(
+    planned: Vec<(f64, f64)>,
+    driven: Option<Vec<(f64, f64)>>,
+    waypoints: &[[f64; 3]],
+    route: &GeoRoute,
+) -> Figure {
     let mut series = vec![Series {
         label: "planned path".into(),
-        points: xy(&x, &y),
+        points: planned,
         kind: SeriesKind::Desired,
     }];
+    if let Some(points) = driven {
+        series.push(Series {
+            label: "driven".into(),
+            points,
+            kind: SeriesKind::Real,
+        });
+    }
     for (i, stop) in route.stops.iter().enumerate() {
         let Some([cx, cy, _]) = waypoints.get(stop.waypoint).copied() else {
             continue;

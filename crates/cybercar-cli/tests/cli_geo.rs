@@ -1,5 +1,6 @@
-//! `cybercar plan --waypoints ROUTE.geojson` end to end: the real binary on GeoJSON routes, the
-//! origin in `--json`, `--origin`, `route.png`, and one line and exit 2 for each bad route.
+//! GeoJSON routes end to end on the real binary: `cybercar plan --waypoints ROUTE.geojson` (the
+//! origin in `--json`, `--origin`, `route.png`, one line and exit 2 for each bad route) and
+//! `cybercar run campus-shuttle --figures`.
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -237,5 +238,42 @@ fn plan_figures_of_a_route_add_the_route_with_its_stops() {
     assert!(out.status.success());
     assert!(metric_dir.join("path.png").exists());
     assert!(!metric_dir.join("route.png").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_on_a_route_writes_its_route_figure() {
+    let dir = std::env::temp_dir().join(format!("cybercar-cli-geo-run-{}", std::process::id()));
+    let out = cybercar(&[
+        "run",
+        "campus-shuttle",
+        "--figures",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "accelerations.png",
+            "errors.png",
+            "path.png",
+            "route.png",
+            "steering.png",
+            "velocity.png"
+        ]
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The tracking SMC stays on the planned path: within 2 mm (1.0 mm measured).
+    assert!(doc["metrics"]["max_lateral_error_m"].as_f64().unwrap() < 2e-3);
     std::fs::remove_dir_all(&dir).unwrap();
 }
