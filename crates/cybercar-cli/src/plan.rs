@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::export::{self, BlobScalar};
-use cybercar_core::planner::{plan, Objective, PlanError, PlannerConfig};
-use cybercar_core::trajectory::{SegmentSummary, Trajectory};
+use cybercar_core::planner::route::plan_route;
+use cybercar_core::planner::{pose_waypoints, Objective, PlanError, PlannerConfig, Waypoint};
+use cybercar_core::trajectory::{Leg, SegmentSummary, Stop, Trajectory};
 use cybercar_core::Pose;
 use serde::Serialize;
 
@@ -66,7 +67,8 @@ impl From<ObjectiveArg> for Objective {
 #[derive(clap::Args, Debug)]
 pub struct PlanArgs {
     /// Waypoint file: JSON (or TOML if it ends in .toml) with a top-level `waypoints` array of
-    /// objects with x (m), y (m), theta (rad); other keys are ignored.
+    /// objects with x (m), y (m), theta (rad; optional), and optionally stop (bool), dwell_s
+    /// (s), name and speed_max (m/s, to the next waypoint); other keys are ignored.
     #[arg(
         long,
         value_name = "FILE",
@@ -113,6 +115,12 @@ pub struct PlanArgs {
     /// tan(this) / wheelbase anywhere is refused.
     #[arg(long, value_name = "RAD", allow_negative_numbers = true)]
     pub steering_max: Option<f64>,
+    /// Speed at the first waypoint, m/s (default 0: at rest; 0 to 50).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub start_speed: Option<f64>,
+    /// dv/dt at the first waypoint, m/s^2 (default 0; -10 to 10, not negative at rest).
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
+    pub start_accel: Option<f64>,
 }
 
 /// The command-line option behind a planner configuration field.
@@ -123,33 +131,36 @@ fn option_of(field: &str) -> &str {
         "jerk_max" => "--jerk-max",
         "steering_max" => "--steering-max",
         "wheelbase" => "--wheelbase",
+        "start_speed" => "--start-speed",
+        "start_accel" => "--start-accel",
         other => other,
     }
 }
 
 /// `; range lo to hi unit` for a field of the planner's documented ranges, else nothing.
 fn documented_range(field: &str) -> String {
-    cybercar_core::planner::OPTION_RANGES
-        .iter()
-        .find(|r| r.field == field)
-        .map_or(String::new(), |r| {
-            format!("; range {:e} to {:e} {}", r.lo, r.hi, r.unit)
-                .trim_end()
-                .to_string()
-        })
+    PlannerConfig::range_of(field).map_or(String::new(), |r| {
+        format!("; range {:e} to {:e} {}", r.lo, r.hi, r.unit)
+            .trim_end()
+            .to_string()
+    })
 }
 
 impl PlanArgs {
     /// The waypoints the arguments name (a file's, or a built-in example's).
-    pub fn load_waypoints(&self) -> anyhow::Result<(String, Vec<Pose<f64>>)> {
+    pub fn load_waypoints(&self) -> anyhow::Result<(String, Vec<Waypoint>)> {
         match (&self.waypoints, self.example) {
             (Some(path), _) => {
                 let w = waypoints::read(path).map_err(InputError::from_display)?;
                 Ok((path.display().to_string(), w))
             }
-            (None, Some(Example::Solea)) => {
-                Ok(("example solea".to_string(), SOLEA_NUNES_2006.to_vec()))
-            }
+            (None, Some(Example::Solea)) => Ok((
+                "example solea".to_string(),
+                SOLEA_NUNES_2006
+                    .iter()
+                    .map(|&p| Waypoint::from(p))
+                    .collect(),
+            )),
             (None, None) => Err(InputError::from_display(
                 "give --waypoints FILE or --example solea",
             )),
@@ -175,16 +186,27 @@ impl PlanArgs {
         if let Some(a) = self.steering_max {
             c.steering_max = a;
         }
+        if let Some(v) = self.start_speed {
+            c.start_speed = v;
+        }
+        if let Some(a) = self.start_accel {
+            c.start_accel = a;
+        }
         c
     }
 
-    /// Loads the waypoints once and plans; returns both (the figures draw the waypoints). Bad
-    /// input becomes an [`InputError`] naming its source.
-    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<(Vec<Pose<f64>>, Trajectory<f64>)> {
-        let (source, points) = self.load_waypoints()?;
-        crate::waypoints::check_ranges(&points, self.wheelbase)
+    /// Loads the waypoints once and plans; returns the route as given, its posed waypoints
+    /// (the figures draw them) and the trajectory. Bad input becomes an [`InputError`] naming
+    /// its source.
+    pub fn waypoints_and_trajectory(
+        &self,
+    ) -> anyhow::Result<(Vec<Waypoint>, Vec<Pose<f64>>, Trajectory<f64>)> {
+        let (source, route) = self.load_waypoints()?;
+        let points = pose_waypoints(&route)
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
-        let traj = plan(&points, &self.config()).map_err(|e| match e {
+        crate::waypoints::check_ranges(&points, &route, self.wheelbase)
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
+        let traj = plan_route(&route, &self.config()).map_err(|e| match e {
             PlanError::InvalidConfig { field } => InputError::from_display(format!(
                 "{}: out of range for the {} objective ({e}{})",
                 option_of(field),
@@ -195,7 +217,7 @@ impl PlanArgs {
         })?;
         cybercar_sim::ranges::check_plan(traj.length(), traj.duration())
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
-        Ok((points, traj))
+        Ok((route, points, traj))
     }
 
     /// The command line that regenerates the export (the Rust source's header): the
@@ -220,6 +242,8 @@ impl PlanArgs {
             ("--speed-max", self.speed_max),
             ("--jerk-max", self.jerk_max),
             ("--steering-max", self.steering_max),
+            ("--start-speed", self.start_speed),
+            ("--start-accel", self.start_accel),
         ] {
             if let Some(v) = value {
                 c.push_str(&format!(" {flag} {v:?}"));
@@ -269,7 +293,7 @@ fn write_export(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
 impl PlanArgs {
     /// The v(s) comparison of the figures: the paper loop, min-time at aw 0.28 and 0.315, and
     /// peaks-only, each with these arguments' other options.
-    pub fn comparison(&self, points: &[Pose<f64>]) -> Vec<(String, Trajectory<f64>)> {
+    pub fn comparison(&self, route: &[Waypoint]) -> Vec<(String, Trajectory<f64>)> {
         let base = self.config();
         let runs = [
             (
@@ -288,7 +312,7 @@ impl PlanArgs {
                     aw_total_target: target,
                     ..base
                 };
-                let t = plan(points, &cfg).ok()?;
+                let t = plan_route(route, &cfg).ok()?;
                 Some((format!("{label}: {:.1} s", t.duration()), t))
             })
             .collect()
@@ -302,17 +326,24 @@ struct PlanJson {
     total: SegmentSummary<f64>,
     /// The posed waypoints the path goes through, the headings the planner chose included.
     waypoints: Vec<cybercar_core::Pose<f64>>,
+    /// The legs between rests (one without stops): from, to (waypoint indices), t_start_s,
+    /// t_end_s.
+    legs: Vec<Leg>,
+    /// The stops: waypoint, name, arrive_s, depart_s.
+    stops: Vec<Stop>,
 }
 
 /// Runs `cybercar plan`.
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    let (points, traj) = args.waypoints_and_trajectory()?;
+    let (route, points, traj) = args.waypoints_and_trajectory()?;
     // Render completely first, then write once: no half-written output.
     let text = if args.json {
         let doc = PlanJson {
             segments: traj.segment_summaries().collect(),
             total: traj.total_summary(),
             waypoints: points.clone(),
+            legs: traj.legs().to_vec(),
+            stops: traj.stops().to_vec(),
         };
         let mut s = serde_json::to_string(&doc).context("encoding the plan as JSON")?;
         s.push('\n');
@@ -326,7 +357,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             .with_context(|| format!("--export {}", path.display()))?;
     }
     if let Some(dir) = &args.figures {
-        let comparison = args.comparison(&points);
+        let comparison = args.comparison(&route);
         crate::figures::write_plan_figures(&traj, &points, &comparison, dir)
             .with_context(|| format!("--figures {}", dir.display()))?;
     }

@@ -1,19 +1,29 @@
 //! Reading waypoint files: JSON or TOML with a top-level `waypoints` array of {x, y, theta};
 //! a waypoint's `theta` may be left out, and the planner chooses it
-//! ([`cybercar_core::planner::headings`]).
+//! ([`cybercar_core::planner::headings`]); `stop`, `dwell_s`, `name` and `speed_max` make a
+//! route with stops and speed zones ([`cybercar_core::planner::route`]).
 
 use std::path::Path;
 
+use cybercar_core::planner::Waypoint;
 use cybercar_core::Pose;
 use serde::Deserialize;
 
-/// One waypoint as written in a file (other keys, e.g. `name`, are ignored).
+/// One waypoint as written in a file (other keys are ignored).
 #[derive(Debug, Deserialize)]
 struct WaypointRecord {
     x: f64,
     y: f64,
     #[serde(default)]
     theta: Option<f64>,
+    #[serde(default)]
+    stop: bool,
+    #[serde(default)]
+    dwell_s: f64,
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    speed_max: Option<f64>,
 }
 
 /// The file's shape (other top-level keys are ignored).
@@ -54,10 +64,12 @@ pub enum WaypointFileError {
     },
 }
 
-/// Checks the waypoints (count, coordinates, headings) and `--wheelbase` against the ranges a
-/// scenario's `path.waypoints` and `car.wheelbase_m` declare.
+/// Checks the waypoints (count, coordinates, headings, dwell times, speed zones; `route[i]`
+/// posed as `points[i]`) and `--wheelbase` against the ranges a scenario's `path.waypoints`
+/// and `car.wheelbase_m` declare.
 pub fn check_ranges(
     points: &[Pose<f64>],
+    route: &[Waypoint],
     wheelbase: Option<f64>,
 ) -> Result<(), cybercar_sim::SimError> {
     use cybercar_sim::ranges::{check_all, MAX_WAYPOINTS};
@@ -71,18 +83,20 @@ pub fn check_ranges(
             format!("{} waypoints, at most {MAX_WAYPOINTS}", points.len()),
         ));
     }
-    for (i, p) in points.iter().enumerate() {
-        check_all(
-            PathSpec::WAYPOINT_RANGES,
-            &cybercar_sim::scenario::PathWaypoint::posed(p.x, p.y, p.theta),
-            &format!("waypoint {i}"),
-        )?;
+    for (i, (p, w)) in points.iter().zip(route).enumerate() {
+        let record = cybercar_sim::scenario::PathWaypoint {
+            dwell_s: Some(w.dwell_s),
+            speed_max: w.speed_max,
+            ..cybercar_sim::scenario::PathWaypoint::posed(p.x, p.y, p.theta)
+        };
+        check_all(PathSpec::WAYPOINT_RANGES, &record, &format!("waypoint {i}"))?;
     }
     Ok(())
 }
 
-/// Reads the waypoints of `path`: TOML if the name ends in `.toml`, JSON otherwise.
-pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
+/// Reads the waypoints of `path` (TOML if the name ends in `.toml`, JSON otherwise), checked
+/// to pose ([`cybercar_core::planner::pose_waypoints`]).
+pub fn read(path: &Path) -> Result<Vec<Waypoint>, WaypointFileError> {
     let shown = path.display().to_string();
     let text =
         cybercar_sim::input_file::read_bounded(path).map_err(|source| WaypointFileError::Read {
@@ -106,17 +120,24 @@ pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
             message: one_line(e.to_string()),
         })?
     };
-    let points: Vec<cybercar_core::planner::Waypoint> = file
+    let points: Vec<Waypoint> = file
         .waypoints
         .into_iter()
-        .map(|w| cybercar_core::planner::Waypoint {
+        .map(|w| Waypoint {
             x: w.x,
             y: w.y,
             theta: w.theta,
+            stop: w.stop,
+            dwell_s: w.dwell_s,
+            name: w.name,
+            speed_max: w.speed_max,
         })
         .collect();
-    cybercar_core::planner::pose_waypoints(&points).map_err(|source| WaypointFileError::Waypoints {
-        path: shown,
-        source,
-    })
+    cybercar_core::planner::pose_waypoints(&points).map_err(|source| {
+        WaypointFileError::Waypoints {
+            path: shown,
+            source,
+        }
+    })?;
+    Ok(points)
 }

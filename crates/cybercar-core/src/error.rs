@@ -71,6 +71,21 @@ pub enum PlanError {
         /// The objective's bound.
         max: usize,
     },
+    /// A waypoint's route field is out of its range: `dwell_s` (finite, >= 0 s), `speed_max`
+    /// (at least 1e-3 m/s, or none), or `stop` (a stop on the first waypoint of a moving start).
+    InvalidWaypoint {
+        /// The waypoint.
+        waypoint: usize,
+        /// The field: `"dwell_s"`, `"speed_max"` or `"stop"`.
+        field: &'static str,
+    },
+    /// Legs to join ([`crate::planner::route::join`]) that do not fit: a leg after the first
+    /// that does not start at rest, or a dwell list whose length is not one less than the
+    /// legs' count, or a dwell that is negative or not finite.
+    InvalidJoin {
+        /// The leg (0-based) or the dwell's index.
+        leg: usize,
+    },
 }
 
 impl fmt::Display for PlanError {
@@ -119,6 +134,25 @@ impl fmt::Display for PlanError {
             PlanError::TooManyWaypoints { count, max } => {
                 write!(f, "{count} waypoints, more than this objective's {max}")
             }
+            PlanError::InvalidWaypoint { waypoint, field } => match field {
+                "dwell_s" => write!(
+                    f,
+                    "waypoint {waypoint}: dwell_s must be a finite number of seconds >= 0"
+                ),
+                "speed_max" => write!(
+                    f,
+                    "waypoint {waypoint}: speed_max must be at least 1e-3 m/s (leave it out for none)"
+                ),
+                "stop" => write!(
+                    f,
+                    "waypoint {waypoint}: a stop on the first waypoint contradicts a moving start (start_speed or start_accel nonzero)"
+                ),
+                other => write!(f, "waypoint {waypoint}: {other} is out of range"),
+            },
+            PlanError::InvalidJoin { leg } => write!(
+                f,
+                "joining legs: leg {leg} does not start at rest, or dwell {leg} is missing, negative or not finite"
+            ),
         }
     }
 }

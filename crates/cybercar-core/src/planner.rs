@@ -108,6 +108,8 @@ pub use owned::plan;
 #[cfg(feature = "alloc")]
 pub mod headings;
 #[cfg(feature = "alloc")]
+pub mod route;
+#[cfg(feature = "alloc")]
 pub use headings::{pose_waypoints, Waypoint};
 
 /// Defined in [`crate::error`] (so that [`crate::path`] does not depend on the planner).
@@ -192,6 +194,14 @@ pub struct PlannerConfig {
     /// tan(`steering_max`) / `wheelbase` is refused ([`PlanError::SteeringLimit`]).
     #[cfg_attr(feature = "serde", serde(default = "default_steering_max"))]
     pub steering_max: f64,
+    /// Speed at the first waypoint, m/s ([`START_RANGES`]; default 0: at rest): a moving start,
+    /// for re-planning while driving. Both objectives (module docs, "A moving start").
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub start_speed: f64,
+    /// dv/dt at the first waypoint, m/s^2 ([`START_RANGES`]; default 0; not negative at
+    /// `start_speed` 0).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub start_accel: f64,
 }
 
 #[cfg(feature = "serde")]
@@ -223,6 +233,8 @@ impl Default for PlannerConfig {
             speed_max: f64::INFINITY,
             jerk_max: f64::INFINITY,
             steering_max: DEFAULT_STEERING_MAX_RAD,
+            start_speed: 0.0,
+            start_accel: 0.0,
         }
     }
 }
@@ -287,6 +299,15 @@ pub const OPTION_RANGES: [OptionRange; 12] = [
     range("steering_max", 0.01, 1.5, "rad"),
 ];
 
+/// The ranges of the moving start's two [`PlannerConfig`] fields, as [`OPTION_RANGES`]:
+/// `start_speed` 0 to 50 m/s, `start_accel` -10 to 10 m/s^2 (the bounds of `accel_peak_max`).
+/// A negative `start_accel` at `start_speed` 0 would start backwards and is refused as
+/// `start_accel`.
+pub const START_RANGES: [OptionRange; 2] = [
+    range("start_speed", 0.0, 50.0, "m/s"),
+    range("start_accel", -10.0, 10.0, "m/s^2"),
+];
+
 /// Longest path any objective plans, m (checked from the quintics' lengths before any grid or
 /// profile is built).
 pub const MAX_PATH_LENGTH_M: f64 = 1e5;
@@ -316,19 +337,40 @@ impl PlannerConfig {
             "speed_max" => self.speed_max,
             "jerk_max" => self.jerk_max,
             "steering_max" => self.steering_max,
+            "start_speed" => self.start_speed,
+            "start_accel" => self.start_accel,
             _ => f64::NAN,
         }
     }
 
     /// Checks every field against [`OPTION_RANGES`]; the error names the first bad field.
     pub fn validate(&self) -> Result<(), PlanError> {
-        for r in &OPTION_RANGES {
+        for r in OPTION_RANGES.iter().chain(&START_RANGES) {
             let v = self.value_of(r.field);
             if !(v >= r.lo && v <= r.hi) {
                 return Err(PlanError::InvalidConfig { field: r.field });
             }
         }
+        if self.start_speed == 0.0 && self.start_accel < 0.0 {
+            return Err(PlanError::InvalidConfig {
+                field: "start_accel",
+            });
+        }
         Ok(())
+    }
+
+    /// Whether the plan starts moving (`start_speed` or `start_accel` nonzero).
+    pub fn moving_start(&self) -> bool {
+        self.start_speed != 0.0 || self.start_accel != 0.0
+    }
+
+    /// The documented range of the field `field` ([`OPTION_RANGES`] or [`START_RANGES`]).
+    pub fn range_of(field: &str) -> Option<OptionRange> {
+        OPTION_RANGES
+            .iter()
+            .chain(&START_RANGES)
+            .find(|r| r.field == field)
+            .copied()
     }
 
     /// The largest curvature the vehicle can steer, tan(`steering_max`) / `wheelbase`, 1/m.
@@ -422,6 +464,27 @@ mod owned {
         waypoints: &[Pose<S>],
         config: &PlannerConfig,
     ) -> Result<Trajectory<S>, PlanError> {
+        plan_leg(waypoints, None, config)
+    }
+
+    /// The top speed of every segment, m/s: `config.speed_max`, lowered by `zones[k]` where
+    /// given (`f64::INFINITY`: none).
+    fn segment_caps(n: usize, zones: Option<&[f64]>, config: &PlannerConfig) -> Vec<f64> {
+        (0..n)
+            .map(|k| match zones.and_then(|z| z.get(k)) {
+                Some(&z) => config.speed_max.min(z),
+                None => config.speed_max,
+            })
+            .collect()
+    }
+
+    /// [`plan`] with a top speed per segment (`zones[k]`, m/s, `f64::INFINITY` for none): one
+    /// leg of a route ([`super::route`]).
+    pub(crate) fn plan_leg<S: Real>(
+        waypoints: &[Pose<S>],
+        zones: Option<&[f64]>,
+        config: &PlannerConfig,
+    ) -> Result<Trajectory<S>, PlanError> {
         config.validate()?;
         let max = match config.objective {
             Objective::Paper => MAX_WAYPOINTS,
@@ -443,10 +506,11 @@ mod owned {
             });
         }
         let bounds = steerable(&path, config)?;
+        let caps = segment_caps(path.segments().len(), zones, config);
         match config.objective {
             Objective::Paper => {}
-            Objective::MinTime => return min_time::plan(path, &bounds, config, true),
-            Objective::PeaksOnly => return min_time::plan(path, &bounds, config, false),
+            Objective::MinTime => return min_time::plan(path, &bounds, &caps, config, true),
+            Objective::PeaksOnly => return min_time::plan(path, &bounds, &caps, config, false),
         }
         let f = S::from_f64;
         let n = path.segments().len();
@@ -458,20 +522,22 @@ mod owned {
         let speed_caps: Vec<S> = path
             .segments()
             .iter()
-            .map(|p| {
+            .zip(&caps)
+            .map(|(p, &top)| {
                 let k = p.curve.max_abs_curvature();
                 let cap = if k > S::zero() {
                     (f(config.lateral_design) / k).sqrt()
                 } else {
                     f(f64::MAX.sqrt())
                 };
-                if config.speed_max.is_finite() {
-                    cap.min(f(config.speed_max))
+                if top.is_finite() {
+                    cap.min(f(top))
                 } else {
                     cap
                 }
             })
             .collect();
+        let start = (f(config.start_speed), f(config.start_accel));
 
         let mut lengthened = vec![0u32; n];
         let mut v;
@@ -479,13 +545,15 @@ mod owned {
         let total_target = f(config.aw_total_target);
         let mut passes = 0usize;
         loop {
-            v = waypoint_speeds(&lengths, &times, &speed_caps, awx);
+            v = waypoint_speeds(&lengths, &times, &speed_caps, awx, start.0);
             plans = vec![None; n];
             let before = lengthened.iter().sum::<u32>();
             run_loop(
                 &path,
                 &bounds,
                 &lengths,
+                &caps,
+                start.1,
                 &mut times,
                 &mut v,
                 &mut lengthened,
@@ -554,12 +622,15 @@ mod owned {
     }
 
     /// Step 4 of the module docs (Table 2's step 6) for every segment in order, from the
-    /// current times and waypoint speeds; both are updated in place.
+    /// current times and waypoint speeds; both are updated in place. `caps[k]`: segment k's top
+    /// speed, m/s; `start_accel`: the first segment's first knot, m/s^2.
     #[allow(clippy::too_many_arguments)]
     fn run_loop<S: Real>(
         path: &Path<S>,
         bounds: &[PanelBounds],
         lengths: &[S],
+        caps: &[f64],
+        start_accel: S,
         times: &mut [S],
         v: &mut [S],
         lengthened: &mut [u32],
@@ -571,7 +642,6 @@ mod owned {
         let aw_max = f(config.aw_segment_max);
         let peak_max = f(config.accel_peak_max);
         let growth = f(config.time_growth);
-        let speed_max = config.speed_max.is_finite().then(|| f(config.speed_max));
         let jerk_max = config.jerk_max.is_finite().then(|| f(config.jerk_max));
         let dec = f(config.speed_decrease);
         let floor = f(SPEED_FLOOR);
@@ -586,7 +656,11 @@ mod owned {
             if steps > budget {
                 return Err(PlanError::Uncomfortable { segment: k });
             }
-            let profile = SpeedProfile::new(v[k], v[k + 1], times[k], lengths[k]);
+            let profile = if k == 0 && start_accel != S::zero() {
+                SpeedProfile::with_start_accel(v[k], start_accel, v[k + 1], times[k], lengths[k])
+            } else {
+                SpeedProfile::new(v[k], v[k + 1], times[k], lengths[k])
+            };
             if profile.min_speed() < S::zero() {
                 // (b1).
                 if k + 1 < n && v[k + 1] > S::zero() {
@@ -603,6 +677,7 @@ mod owned {
             let integrals =
                 segment_integrals_bounded(&path.segments()[k].curve, &bounds[k], &profile);
             let c = integrals.comfort();
+            let speed_max = caps[k].is_finite().then(|| f(caps[k]));
             let too_fast = speed_max.is_some_and(|m| profile.max_speed() > m)
                 || jerk_max.is_some_and(|m| profile.peak_jerk() > m);
             if c.aw >= aw_max || c.peak_long > peak_max || c.peak_lat > peak_max || too_fast {
@@ -621,11 +696,20 @@ mod owned {
     }
 
     /// Waypoint speeds for the given segment lengths and times (see the module docs): the
-    /// least total integral of (dv/dt)^2 over the trajectory, at rest at both ends, then capped
-    /// by the curvature limits and by Eq. 4 forward and backward.
-    fn waypoint_speeds<S: Real>(lengths: &[S], times: &[S], caps: &[S], awx: S) -> Vec<S> {
+    /// least total integral of (dv/dt)^2 over the trajectory, from `v_start` m/s (0: at rest)
+    /// to rest at the end, then capped by the curvature limits and by Eq. 4 forward and
+    /// backward (the first speed stays `v_start`).
+    fn waypoint_speeds<S: Real>(
+        lengths: &[S],
+        times: &[S],
+        caps: &[S],
+        awx: S,
+        v_start: S,
+    ) -> Vec<S> {
+        let v0 = v_start.to_f64();
         let n = lengths.len();
         let mut v = vec![0.0f64; n + 1];
+        v[0] = v0;
         if n >= 2 {
             // Segment k contributes (h/6) (B w + c)^T P (B w + c), w = (v_k, v_{k+1}),
             // B = [[-1/h, 1/h], [-5/h, 0]], c = (0, s/h^2). Its gradient and Hessian in w go
@@ -653,7 +737,10 @@ mod owned {
                         }
                     }
                 }
-                // Unknown index of v_k is k - 1 (v_0 and v_n are fixed at 0).
+                // Unknown index of v_k is k - 1 (v_0 and v_n are fixed: v_start and 0).
+                if k == 0 && v0 != 0.0 {
+                    rhs[0] -= hm[1][0] * v0;
+                }
                 if k >= 1 {
                     diag[k - 1] += hm[0][0];
                     rhs[k - 1] -= g[0];
@@ -681,7 +768,7 @@ mod owned {
         for k in (0..n).rev() {
             v[k] = v[k].min(v[k + 1] + awx * times[k]);
         }
-        v[0] = S::zero();
+        v[0] = v_start;
         v[n] = S::zero();
         v
     }

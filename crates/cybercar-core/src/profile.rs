@@ -21,6 +21,14 @@
 //! is checked ([`SpeedProfile::min_speed`]) and the planner lowers an end speed when it fails
 //! (Table 2, step b1).
 //!
+//! # A given first knot ([`SpeedProfile::with_start_accel`])
+//! A vehicle already accelerating at a_0 != 0 (a moving start) keeps the five pieces and the end
+//! knot a_5 = 0, and the two constraints gain a_0's share: h (a_0 / 2 + a_1 + .. + a_4) = v1 - v0
+//! and v0 T + h^2 (7/3 a_0 + 4 a_1 + 3 a_2 + 2 a_3 + a_4) = s. The integral of (dv/dt)^2 gains
+//! (h / 6) (2 a_0^2 + 2 a_0 a_1); the Lagrange solution is a = K b + a_0 G with the same K and
+//! b and the constant G = (-61/105, -2/105, -11/210, 16/105) (the sums check: sum G = -1/2,
+//! 4 G_1 + 3 G_2 + 2 G_3 + G_4 = -7/3). With a_0 = 0 it is [`SpeedProfile::new`].
+//!
 //! # More pieces ([`SpeedProfile::from_knots`])
 //! A richer profile keeps the same form: n <= [`MAX_PIECES`] pieces of equal duration h = T / n,
 //! the acceleration continuous and piecewise linear in time, given by its n + 1 knot values
@@ -75,6 +83,9 @@ const K: [[f64; 2]; 4] = [
     [11.0 / 35.0, -1.0 / 25.0],
     [38.0 / 35.0, -8.0 / 25.0],
 ];
+
+/// G of the module docs: the knots' response to a first knot a_0 (exact fractions).
+const G: [f64; 4] = [-61.0 / 105.0, -2.0 / 105.0, -11.0 / 210.0, 16.0 / 105.0];
 
 /// The integral of (dv/dt)^2 of [`SpeedProfile::new`] as a quadratic form in
 /// b = ((v1 - v0) / h, (s - v0 T) / h^2): (h / 6) b^T P b with P = K^T M K (M of the module
@@ -181,6 +192,34 @@ impl<S: Real> SpeedProfile<S> {
         }
         let mut p = Self::integrate(v0, h, PIECES, acc);
         // The last knot is v1 by construction (up to rounding): make the join exact.
+        p.knot_speed[PIECES] = v1;
+        p
+    }
+
+    /// The least-r.m.s.-acceleration five-piece profile from speed `v0` (m/s) and acceleration
+    /// `a0` (m/s^2) to speed `v1` (m/s) and zero acceleration, covering `length` m in `duration`
+    /// s (> 0): the module docs' "given first knot". `a0 = 0` gives [`SpeedProfile::new`]'s
+    /// knots.
+    ///
+    /// ```
+    /// use cybercar_core::profile::SpeedProfile;
+    /// let p = SpeedProfile::<f64>::with_start_accel(1.0, 0.2, 0.5, 10.0, 9.0);
+    /// let (start, end) = (p.at(0.0), p.at(10.0));
+    /// assert_eq!((start.v, start.a), (1.0, 0.2));
+    /// // Rounding of ~20 operations on numbers of order 10.
+    /// assert!((end.v - 0.5).abs() < 1e-12 && end.a.abs() < 1e-12 && (end.s - 9.0).abs() < 1e-12);
+    /// ```
+    pub fn with_start_accel(v0: S, a0: S, v1: S, duration: S, length: S) -> Self {
+        let h = duration / S::from_f64(PIECES as f64);
+        let b0 = (v1 - v0) / h;
+        let b1 = (length - v0 * duration) / (h * h);
+        let mut acc = [S::zero(); MAX_PIECES + 1];
+        acc[0] = a0;
+        for i in 0..4 {
+            acc[i + 1] =
+                S::from_f64(K[i][0]) * b0 + S::from_f64(K[i][1]) * b1 + S::from_f64(G[i]) * a0;
+        }
+        let mut p = Self::integrate(v0, h, PIECES, acc);
         p.knot_speed[PIECES] = v1;
         p
     }
@@ -497,6 +536,31 @@ mod tests {
         assert!((p.peak_jerk() - jerk).abs() < 1e-12);
         assert_eq!(p.piece_at(12.0).0, MAX_PIECES - 1);
         assert_eq!(p.piece_at(-1.0), (0, 0.0));
+    }
+
+    #[test]
+    fn a_given_first_knot_keeps_the_ends_and_is_least_square() {
+        let (v0, a0, v1, tt, s) = (1.2, -0.15, 0.4, 8.0, 7.5);
+        let p = SpeedProfile::with_start_accel(v0, a0, v1, tt, s);
+        let h = p.piece_duration;
+        // Rounding of a handful of operations on numbers of order 10.
+        let end = p.pieces[4].at(h);
+        assert!((end.s - s).abs() < 1e-12 && (end.v - v1).abs() < 1e-12 && end.a.abs() < 1e-12);
+        assert_eq!((p.at(0.0).v, p.at(0.0).a), (v0, a0));
+        // The null space of the constraints with a_0 fixed: n = (1, -2, 1, 0) on a_1..a_4.
+        let base = p.accel_square_integral();
+        for eps in [-0.05, -0.01, 0.01, 0.05] {
+            let mut q = p;
+            for (a, d) in q.knot_accel[1..].iter_mut().zip([1.0, -2.0, 1.0, 0.0]) {
+                *a += eps * d;
+            }
+            assert!(q.accel_square_integral() > base, "eps {eps}");
+        }
+        // a_0 = 0 is the paper's profile, bit for bit.
+        assert_eq!(
+            SpeedProfile::with_start_accel(0.3, 0.0, 1.1, 9.0, 8.0),
+            SpeedProfile::new(0.3, 1.1, 9.0, 8.0)
+        );
     }
 
     #[test]

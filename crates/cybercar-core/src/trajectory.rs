@@ -264,8 +264,23 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         let curve = &placed.curve;
         m.s = m.s.clamp(S::zero(), curve.length());
         let inside = t > S::zero() && t < self.duration;
-        if !inside {
-            // Outside the trajectory (or exactly at its ends) the vehicle is at rest.
+        let at_rest = if inside {
+            // Inside, at rest only while waiting: before the first segment starts (a dwell at
+            // the first waypoint) or past a segment's end while the next, which starts at
+            // rest, has not begun (a dwell at a stop).
+            let rel = t - plan.t_start;
+            rel < S::zero()
+                || (rel >= plan.profile.duration()
+                    && self
+                        .plans
+                        .get(k + 1)
+                        .is_some_and(|p| p.profile.knot_speed[0] == S::zero()))
+        } else {
+            // Before the start at rest unless the plan starts moving (then its state at 0);
+            // at the end and after it (or at a NaN time) at rest.
+            !(t <= S::zero() && self.plans.first().is_some_and(starts_moving))
+        };
+        if at_rest {
             m.v = S::zero();
             m.a = S::zero();
             m.jerk = S::zero();
@@ -366,6 +381,41 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     }
 }
 
+/// Whether a segment starts moving (a nonzero first knot speed or acceleration).
+fn starts_moving<S: Real>(p: &SegmentPlan<S>) -> bool {
+    p.profile.knot_speed[0] != S::zero() || p.profile.knot_accel[0] != S::zero()
+}
+
+/// One leg of a route: the stretch between two rests (the ends and the stops), planned rest to
+/// rest (the first may start moving).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Leg {
+    /// The waypoint it starts at.
+    pub from: usize,
+    /// The waypoint it ends at.
+    pub to: usize,
+    /// When it starts, s.
+    pub t_start_s: f64,
+    /// When it ends (at rest), s.
+    pub t_end_s: f64,
+}
+
+/// A stop of a route: where the vehicle waits at rest.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Stop {
+    /// The waypoint.
+    pub waypoint: usize,
+    /// Its name, if it has one.
+    pub name: Option<alloc::string::String>,
+    /// When the vehicle comes to rest there, s.
+    pub arrive_s: f64,
+    /// When it leaves, s (`arrive_s` + the dwell).
+    pub depart_s: f64,
+}
+
 #[cfg(feature = "alloc")]
 pub use owned::{Samples, Trajectory};
 
@@ -390,6 +440,10 @@ mod owned {
         duration: S,
         wheelbase: S,
         total: Comfort<S>,
+        /// The legs between rests (one for a route without stops).
+        legs: Vec<Leg>,
+        /// The stops, in order.
+        stops: Vec<Stop>,
     }
 
     impl<S: Real> Trajectory<S> {
@@ -408,6 +462,12 @@ mod owned {
                 .unwrap_or_default();
             let t_starts: Vec<S> = segments.iter().map(|s| s.t_start).collect();
             let (buckets, bucket_rate) = time_buckets(&t_starts, duration);
+            let legs = alloc::vec![Leg {
+                from: 0,
+                to: segments.len(),
+                t_start_s: segments.first().map_or(0.0, |s| s.t_start.to_f64()),
+                t_end_s: duration.to_f64(),
+            }];
             Trajectory {
                 path,
                 segments,
@@ -418,7 +478,32 @@ mod owned {
                 duration,
                 wheelbase,
                 total,
+                legs,
+                stops: Vec::new(),
             }
+        }
+
+        /// The same trajectory with its legs and stops replaced (the route planner's join).
+        pub(crate) fn with_route(mut self, legs: Vec<Leg>, stops: Vec<Stop>) -> Self {
+            self.legs = legs;
+            self.stops = stops;
+            self
+        }
+
+        /// The legs between rests, in order: one from the first to the last waypoint for a
+        /// route without stops ([`crate::planner::route`]).
+        pub fn legs(&self) -> &[Leg] {
+            &self.legs
+        }
+
+        /// The stops, in order (empty for a route without stops).
+        pub fn stops(&self) -> &[Stop] {
+            &self.stops
+        }
+
+        /// The time spent moving, s: t_fin less every dwell (what the trip's aw is over).
+        pub fn moving_time(&self) -> f64 {
+            self.legs.iter().map(|l| l.t_end_s - l.t_start_s).sum()
         }
 
         /// The path.
@@ -571,6 +656,8 @@ mod owned {
                     peak_long: c(self.total.peak_long),
                     peak_lat: c(self.total.peak_lat),
                 },
+                legs: self.legs.clone(),
+                stops: self.stops.clone(),
             }
         }
     }

@@ -2,7 +2,8 @@
 
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::planner::{plan as plan_core, Objective, PlannerConfig};
+use cybercar_core::planner::route::plan_route;
+use cybercar_core::planner::{Objective, PlannerConfig, Waypoint};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory as CoreTrajectory};
 use cybercar_core::{PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
 use numpy::{IntoPyArray, PyReadonlyArray2};
@@ -14,7 +15,7 @@ use crate::convert::rows_to_array;
 use crate::errors::{detached, guarded, Failure};
 
 /// The planner options, by the field names of the Rust `PlannerConfig` (and the same defaults).
-const OPTIONS: [&str; 13] = [
+const OPTIONS: [&str; 15] = [
     "awx_nominal",
     "aw_segment_max",
     "aw_total_target",
@@ -28,6 +29,8 @@ const OPTIONS: [&str; 13] = [
     "speed_max",
     "jerk_max",
     "steering_max",
+    "start_speed",
+    "start_accel",
 ];
 
 /// Most samples `Trajectory.sample` returns (12 arrays of this length), to refuse a dt that
@@ -49,6 +52,8 @@ fn config_to_dict<'py>(py: Python<'py>, c: &PlannerConfig) -> PyResult<Bound<'py
     d.set_item("speed_max", c.speed_max)?;
     d.set_item("jerk_max", c.jerk_max)?;
     d.set_item("steering_max", c.steering_max)?;
+    d.set_item("start_speed", c.start_speed)?;
+    d.set_item("start_accel", c.start_accel)?;
     Ok(d)
 }
 
@@ -81,6 +86,8 @@ fn config_from_options(
             "speed_max" => c.speed_max = number()?,
             "jerk_max" => c.jerk_max = number()?,
             "steering_max" => c.steering_max = number()?,
+            "start_speed" => c.start_speed = number()?,
+            "start_accel" => c.start_accel = number()?,
             "objective" => {
                 let name: String = value.extract().map_err(|_| {
                     Failure::Plan("planner option objective must be a string".into()).into_pyerr(py)
@@ -109,21 +116,11 @@ fn config_from_options(
     Ok(c)
 }
 
-/// Waypoints from a sequence of mappings with `x`, `y` and optionally `theta` (other keys
-/// ignored, as in the CLI's files) or anything numpy reads as an (n, 3) or (n, 2) float array;
-/// a heading left out (or `None`) is the planner's to choose
-/// (`cybercar_core::planner::headings`).
-fn waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Pose<f64>>> {
-    let free = free_waypoints_from(py, obj)?;
-    cybercar_core::planner::pose_waypoints(&free)
-        .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))
-}
-
-fn free_waypoints_from(
-    py: Python<'_>,
-    obj: &Bound<'_, PyAny>,
-) -> PyResult<Vec<cybercar_core::planner::Waypoint>> {
-    use cybercar_core::planner::Waypoint;
+/// Waypoints from a sequence of mappings with `x`, `y` and optionally `theta`, `stop`,
+/// `dwell_s`, `name` and `speed_max` (other keys ignored, as in the CLI's files) or anything
+/// numpy reads as an (n, 3) or (n, 2) float array; a heading left out (or `None`) is the
+/// planner's to choose (`cybercar_core::planner::headings`).
+fn free_waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Waypoint>> {
     let bad = |msg: String| Failure::Plan(msg).into_pyerr(py);
     let is_mapping_list = obj
         .cast::<PySequence>()
@@ -146,17 +143,35 @@ fn free_waypoints_from(
                 v.extract::<f64>()
                     .map_err(|_| bad(format!("waypoint {i}: `{k}` must be a number")))
             };
-            let theta =
-                match map.get_item("theta") {
-                    Ok(v) if !v.is_none() => Some(v.extract::<f64>().map_err(|_| {
-                        bad(format!("waypoint {i}: `theta` must be a number or None"))
-                    })?),
-                    _ => None,
-                };
+            let optional = |k: &str| -> PyResult<Option<f64>> {
+                match map.get_item(k) {
+                    Ok(v) if !v.is_none() => Ok(Some(v.extract::<f64>().map_err(|_| {
+                        bad(format!("waypoint {i}: `{k}` must be a number or None"))
+                    })?)),
+                    _ => Ok(None),
+                }
+            };
+            let stop = match map.get_item("stop") {
+                Ok(v) if !v.is_none() => v
+                    .extract::<bool>()
+                    .map_err(|_| bad(format!("waypoint {i}: `stop` must be a bool")))?,
+                _ => false,
+            };
+            let name = match map.get_item("name") {
+                Ok(v) if !v.is_none() => Some(
+                    v.extract::<String>()
+                        .map_err(|_| bad(format!("waypoint {i}: `name` must be a string")))?,
+                ),
+                _ => None,
+            };
             out.push(Waypoint {
                 x: get("x")?,
                 y: get("y")?,
-                theta,
+                theta: optional("theta")?,
+                stop,
+                dwell_s: optional("dwell_s")?.unwrap_or(0.0),
+                name,
+                speed_max: optional("speed_max")?,
             });
         }
         return Ok(out);
@@ -194,9 +209,8 @@ fn free_waypoints_from(
         .rows()
         .into_iter()
         .map(|r| Waypoint {
-            x: r[0],
-            y: r[1],
             theta: r.get(2).copied(),
+            ..Waypoint::at(r[0], r[1])
         })
         .collect())
 }
@@ -215,10 +229,12 @@ fn summary_dict<'py>(py: Python<'py>, s: &SegmentSummary<f64>) -> PyResult<Bound
 /// `cybercar plan` does.
 ///
 /// `waypoints`: a list of dicts with `x`, `y` (m) and `theta` (rad; left out or `None`: the
-/// planner chooses it, `Trajectory.waypoints` reports it), or an (n, 3) or (n, 2) array.
-/// `options`: the fields of the Rust `PlannerConfig` (`awx_nominal`, `aw_segment_max`,
-/// `aw_total_target`, `time_growth`, `accel_peak_max`, `lateral_design`, `speed_decrease`,
-/// `max_iterations`, `wheelbase`), defaults as there (see `planner_defaults()`).
+/// planner chooses it, `Trajectory.waypoints` reports it), and optionally `stop` (bool),
+/// `dwell_s` (s), `name` (str) and `speed_max` (m/s, to the next waypoint); or an (n, 3) or
+/// (n, 2) array. `options`: the fields of the Rust `PlannerConfig` (`awx_nominal`,
+/// `aw_segment_max`, `aw_total_target`, `time_growth`, `accel_peak_max`, `lateral_design`,
+/// `speed_decrease`, `max_iterations`, `wheelbase`, `objective`, `speed_max`, `jerk_max`,
+/// `steering_max`, `start_speed`, `start_accel`), defaults as there (see `planner_defaults()`).
 /// Raises `PlanError` (a `ValueError`) when the waypoints or options cannot give a trajectory.
 #[pyfunction]
 #[pyo3(signature = (waypoints, **options))]
@@ -228,13 +244,16 @@ pub fn plan(
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Trajectory> {
     let config = config_from_options(py, options)?;
-    let points = waypoints_from(py, waypoints)?;
+    let route = free_waypoints_from(py, waypoints)?;
+    let points = cybercar_core::planner::pose_waypoints(&route)
+        .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?;
     let traj = detached(py, || {
-        plan_core(&points, &config).map_err(|e| Failure::Plan(e.to_string()))
+        plan_route(&route, &config).map_err(|e| Failure::Plan(e.to_string()))
     })?;
     Ok(Trajectory {
         inner: traj,
         waypoints: points.iter().map(|p| [p.x, p.y, p.theta]).collect(),
+        route,
         config,
     })
 }
@@ -442,6 +461,8 @@ impl PathPoint {
 pub struct Trajectory {
     inner: CoreTrajectory<f64>,
     waypoints: Vec<[f64; 3]>,
+    /// The waypoints as given (stops and zones).
+    route: Vec<Waypoint>,
     config: PlannerConfig,
 }
 
@@ -501,6 +522,42 @@ impl Trajectory {
             .to_vec()
             .into_pyarray(py)
             .into_any()
+    }
+
+    /// The legs between rests, one dict each: `from`, `to` (waypoint indices), `t_start_s`,
+    /// `t_end_s` (s). One leg for a route without stops.
+    #[getter]
+    fn legs<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .legs()
+            .iter()
+            .map(|l| {
+                let d = PyDict::new(py);
+                d.set_item("from", l.from)?;
+                d.set_item("to", l.to)?;
+                d.set_item("t_start_s", l.t_start_s)?;
+                d.set_item("t_end_s", l.t_end_s)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// The stops, one dict each: `waypoint` (index), `name` (str or None), `arrive_s`,
+    /// `depart_s` (s).
+    #[getter]
+    fn stops<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .stops()
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("waypoint", s.waypoint)?;
+                d.set_item("name", s.name.clone())?;
+                d.set_item("arrive_s", s.arrive_s)?;
+                d.set_item("depart_s", s.depart_s)?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// The planner options this trajectory was planned with.
@@ -611,7 +668,27 @@ impl Trajectory {
         let plan_fn = py.import("cybercar._cybercar")?.getattr("plan")?;
         let partial = py.import("functools")?.getattr("partial")?;
         let remake = partial.call((plan_fn,), Some(&config_to_dict(py, &self.config)?))?;
-        Ok((remake, (rows_to_array(py, &self.waypoints)?,)))
+        let plain = self
+            .route
+            .iter()
+            .all(|w| !w.stop && w.speed_max.is_none() && w.name.is_none());
+        if plain {
+            return Ok((remake, (rows_to_array(py, &self.waypoints)?,)));
+        }
+        // Stops and zones travel as dicts, each with its posed heading.
+        let list = pyo3::types::PyList::empty(py);
+        for (w, p) in self.route.iter().zip(&self.waypoints) {
+            let d = PyDict::new(py);
+            d.set_item("x", p[0])?;
+            d.set_item("y", p[1])?;
+            d.set_item("theta", p[2])?;
+            d.set_item("stop", w.stop)?;
+            d.set_item("dwell_s", w.dwell_s)?;
+            d.set_item("name", w.name.clone())?;
+            d.set_item("speed_max", w.speed_max)?;
+            list.append(d)?;
+        }
+        Ok((remake, (list.into_any(),)))
     }
 
     fn __repr__(&self) -> String {

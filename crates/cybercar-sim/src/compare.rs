@@ -157,9 +157,8 @@ impl ComparePath {
             .waypoints
             .into_iter()
             .map(|w| cybercar_core::planner::Waypoint {
-                x: w.x,
-                y: w.y,
                 theta: w.theta,
+                ..cybercar_core::planner::Waypoint::at(w.x, w.y)
             })
             .collect();
         let waypoints = cybercar_core::planner::pose_waypoints(&free)

@@ -1,7 +1,8 @@
 //! The planned trajectory of a scenario (car and cascade): the adapter to the core planner.
 
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::planner::route::plan_route;
+use cybercar_core::planner::{PlannerConfig, Waypoint};
 use cybercar_core::trajectory::Trajectory;
 use cybercar_core::{Pose, RefSample};
 
@@ -29,20 +30,21 @@ impl Plan {
         let Some(spec) = &sc.path else {
             return Ok(None);
         };
-        let poses: Vec<Pose<f64>> = match &spec.waypoints {
-            Some(w) => {
-                let free: Vec<cybercar_core::planner::Waypoint> =
-                    w.iter().map(|&p| p.into()).collect();
-                cybercar_core::planner::pose_waypoints(&free)?
-            }
-            None => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?,
+        let route: Vec<Waypoint> = match &spec.waypoints {
+            Some(w) => w.iter().map(Waypoint::from).collect(),
+            None => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?
+                .into_iter()
+                .map(Waypoint::from)
+                .collect(),
         };
+        let poses: Vec<Pose<f64>> = cybercar_core::planner::pose_waypoints(&route)?;
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
         let cfg = spec.planner_config(PlannerConfig {
             wheelbase,
             ..PlannerConfig::default()
         })?;
-        let trajectory = plan(&poses, &cfg)?;
+        // A route without stops or zones is planned by `plan` itself, bit for bit.
+        let trajectory = plan_route(&route, &cfg)?;
         crate::ranges::check_plan(trajectory.length(), trajectory.duration())?;
         let polyline = trajectory
             .path()

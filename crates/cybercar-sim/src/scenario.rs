@@ -40,6 +40,9 @@ use crate::ranges::{
 };
 
 mod locate;
+mod waypoint;
+use waypoint::waypoint_list;
+pub use waypoint::PathWaypoint;
 
 /// Most control steps one run may take (duration / period_s): 2e7, i.e. 5.5 h at 1 ms. Bounds the
 /// preallocated AGV error history (16 bytes a step, <= 320 MB) and the run time.
@@ -145,7 +148,8 @@ pub struct PathSpec {
     #[serde(default)]
     pub builtin: Option<String>,
     /// Own waypoints, `[x m, y m, theta rad]` or `[x m, y m]` (the planner chooses the heading,
-    /// [`cybercar_core::planner::headings`]).
+    /// [`cybercar_core::planner::headings`]), or inline tables `{ x, y, theta, stop, dwell_s,
+    /// name, speed_max }` for stops and speed zones ([`cybercar_core::planner::route`]).
     #[serde(default, deserialize_with = "waypoint_list")]
     pub waypoints: Option<Vec<PathWaypoint>>,
     /// Planner objective: `"paper"` (default, Table 2's loop), `"min-time"` or
@@ -165,6 +169,14 @@ pub struct PathSpec {
     /// tan(steering_max) / car.wheelbase_m is refused.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub steering_max: Option<f64>,
+    /// Speed at the first waypoint, m/s (default 0: at rest; range of
+    /// [`cybercar_core::planner::START_RANGES`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_speed: Option<f64>,
+    /// dv/dt at the first waypoint, m/s^2 (default 0; range of
+    /// [`cybercar_core::planner::START_RANGES`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_accel: Option<f64>,
 }
 
 impl PathSpec {
@@ -220,6 +232,22 @@ impl PathSpec {
                 get: |w| w.theta,
             }],
         },
+        FieldRange {
+            label: ".dwell_s",
+            range: Range::new(0.0, MAX_TIME_S, "s"),
+            fields: &[Field {
+                key: ".dwell_s",
+                get: |w| w.dwell_s,
+            }],
+        },
+        FieldRange {
+            label: ".speed_max",
+            range: Range::new(cybercar_core::planner::route::MIN_ZONE_SPEED, 100.0, "m/s"),
+            fields: &[Field {
+                key: ".speed_max",
+                get: |w| w.speed_max,
+            }],
+        },
     ];
 
     /// The planner settings this table asks for, on top of `base`; every option checked, the
@@ -250,6 +278,12 @@ impl PathSpec {
         if let Some(v) = self.steering_max {
             cfg.steering_max = positive("path.steering_max", v)?;
         }
+        if let Some(v) = self.start_speed {
+            cfg.start_speed = v;
+        }
+        if let Some(v) = self.start_accel {
+            cfg.start_accel = v;
+        }
         // The planner's documented ranges, each error named as the table's key.
         cfg.validate().map_err(|e| match e {
             cybercar_core::error::PlanError::InvalidConfig { field } => {
@@ -258,9 +292,7 @@ impl PathSpec {
                 } else {
                     format!("path.{field}")
                 };
-                let range = cybercar_core::planner::OPTION_RANGES
-                    .iter()
-                    .find(|r| r.field == field)
+                let range = cybercar_core::planner::PlannerConfig::range_of(field)
                     .map(|r| format!(" [{:e}, {:e}] {}", r.lo, r.hi, r.unit))
                     .unwrap_or_default();
                 SimError::invalid(name, format!("outside the planner's range{range}"))
@@ -269,92 +301,6 @@ impl PathSpec {
         })?;
         Ok(cfg)
     }
-}
-
-/// One waypoint of `[path] waypoints`: `[x m, y m, theta rad]`, or `[x m, y m]` for a heading the
-/// planner chooses.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PathWaypoint {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// The heading, rad; `None`: the planner's to choose.
-    pub theta: Option<f64>,
-}
-
-impl PathWaypoint {
-    /// A posed waypoint.
-    pub fn posed(x: f64, y: f64, theta: f64) -> Self {
-        PathWaypoint {
-            x,
-            y,
-            theta: Some(theta),
-        }
-    }
-}
-
-impl From<PathWaypoint> for cybercar_core::planner::Waypoint {
-    fn from(w: PathWaypoint) -> Self {
-        cybercar_core::planner::Waypoint {
-            x: w.x,
-            y: w.y,
-            theta: w.theta,
-        }
-    }
-}
-
-impl Serialize for PathWaypoint {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self.theta {
-            Some(t) => [self.x, self.y, t].serialize(s),
-            None => [self.x, self.y].serialize(s),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for PathWaypoint {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v: Vec<f64> = Vec::deserialize(d)?;
-        match v.as_slice() {
-            [x, y] => Ok(PathWaypoint {
-                x: *x,
-                y: *y,
-                theta: None,
-            }),
-            [x, y, t] => Ok(PathWaypoint::posed(*x, *y, *t)),
-            other => Err(serde::de::Error::custom(format!(
-                "a waypoint has {} numbers; give [x m, y m, theta rad] or [x m, y m]",
-                other.len()
-            ))),
-        }
-    }
-}
-
-/// `[[x, y, theta], [x, y], ...]`: a waypoint of other than two or three numbers is an error
-/// naming it, never truncated or padded.
-fn waypoint_list<'de, D: serde::Deserializer<'de>>(
-    d: D,
-) -> Result<Option<Vec<PathWaypoint>>, D::Error> {
-    let raw: Option<Vec<Vec<f64>>> = Option::deserialize(d)?;
-    raw.map(|w| {
-        w.into_iter()
-            .enumerate()
-            .map(|(i, p)| match p.as_slice() {
-                [x, y] => Ok(PathWaypoint {
-                    x: *x,
-                    y: *y,
-                    theta: None,
-                }),
-                [x, y, t] => Ok(PathWaypoint::posed(*x, *y, *t)),
-                other => Err(serde::de::Error::custom(format!(
-                    "waypoint {i} has {} numbers; give [x m, y m, theta rad] or [x m, y m]",
-                    other.len()
-                ))),
-            })
-            .collect()
-    })
-    .transpose()
 }
 
 /// The cybercar: wheelbase and actuators (defaults: Eq. 36 and the documented wheelbase).
@@ -972,14 +918,7 @@ mod tests {
         );
         let sc = Scenario::from_toml(&mixed, "t").expect("two or three numbers a waypoint");
         let w = sc.path.as_ref().unwrap().waypoints.clone().unwrap();
-        assert_eq!(
-            w[0],
-            PathWaypoint {
-                x: 0.0,
-                y: 0.0,
-                theta: None
-            }
-        );
+        assert_eq!(w[0], PathWaypoint::at(0.0, 0.0));
         assert_eq!(w[1], PathWaypoint::posed(20.0, 0.0, 0.3));
         let plan = crate::plan::Plan::for_scenario(&sc).unwrap().unwrap();
         let posed = plan.waypoints();

@@ -21,9 +21,11 @@ use alloc::vec::Vec;
 use crate::error::PlanError;
 use crate::reference::Pose;
 
-/// A waypoint whose heading the planner may choose: x, y in m, and the heading in rad if it is
-/// pinned.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A waypoint of a route: x, y in m, the heading in rad if it is pinned, and what the vehicle
+/// does there ([`crate::planner::route`]): stop and wait, and the top speed from it to the next
+/// waypoint. Not `Copy` (the stop's name is a `String`); build one with [`Waypoint::at`] or
+/// [`Waypoint::posed`] and set the route fields by name.
+#[derive(Clone, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Waypoint {
     /// x, m.
@@ -32,15 +34,46 @@ pub struct Waypoint {
     pub y: f64,
     /// The heading, rad; `None`: chosen by the rule of the [module docs](self).
     pub theta: Option<f64>,
+    /// The vehicle comes to rest here, waits `dwell_s` and goes on (the route splits into legs
+    /// here). Default false.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub stop: bool,
+    /// The wait at a stop, s (finite, >= 0; default 0; ignored without `stop`).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub dwell_s: f64,
+    /// The stop's name (reported with the stop; default none).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub name: Option<alloc::string::String>,
+    /// The top speed from this waypoint to the next, m/s (at least 1e-3; `None`, the default:
+    /// only the planner's `speed_max`).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub speed_max: Option<f64>,
+}
+
+impl Waypoint {
+    /// A waypoint at x, y (m) whose heading the planner chooses, without a stop or a zone.
+    pub fn at(x: f64, y: f64) -> Self {
+        Waypoint {
+            x,
+            y,
+            ..Waypoint::default()
+        }
+    }
+
+    /// A waypoint at x, y (m) with the heading `theta` (rad), without a stop or a zone.
+    pub fn posed(x: f64, y: f64, theta: f64) -> Self {
+        Waypoint {
+            x,
+            y,
+            theta: Some(theta),
+            ..Waypoint::default()
+        }
+    }
 }
 
 impl From<Pose<f64>> for Waypoint {
     fn from(p: Pose<f64>) -> Self {
-        Waypoint {
-            x: p.x,
-            y: p.y,
-            theta: Some(p.theta),
-        }
+        Waypoint::posed(p.x, p.y, p.theta)
     }
 }
 
@@ -104,7 +137,7 @@ mod tests {
     use super::*;
 
     fn free(x: f64, y: f64) -> Waypoint {
-        Waypoint { x, y, theta: None }
+        Waypoint::at(x, y)
     }
 
     #[test]
@@ -112,11 +145,7 @@ mod tests {
         let w = [
             free(0.0, 0.0),
             free(1.0, 1.0),
-            Waypoint {
-                x: 3.0,
-                y: 3.0,
-                theta: Some(0.3),
-            },
+            Waypoint::posed(3.0, 3.0, 0.3),
             free(7.0, 7.0),
         ];
         let p = pose_waypoints(&w).unwrap();

@@ -110,13 +110,16 @@ struct Grid {
 }
 
 impl Grid {
-    fn new<S: Real>(path: &Path<S>, step: f64, peak: f64, speed_max: f64) -> Grid {
+    /// `caps[k]`: segment k's top speed, m/s (a waypoint's node takes the lower of its two).
+    fn new<S: Real>(path: &Path<S>, step: f64, peak: f64, caps: &[f64]) -> Grid {
         let mut iv = Vec::new();
         let mut seg = Vec::with_capacity(path.segments().len() + 1);
         // |k| at nodes and interval midpoints, for the bounds.
         let mut node_k = vec![0.0f64];
+        let mut node_v2 = vec![f64::INFINITY];
         let mut mid_k = Vec::new();
-        for ps in path.segments() {
+        for (ps, &cap) in path.segments().iter().zip(caps) {
+            let vmax2 = cap * cap;
             let c = &ps.curve;
             let len = c.length().to_f64();
             let n = libm::ceil(len / step).max(MIN_INTERVALS as f64) as usize;
@@ -129,6 +132,7 @@ impl Grid {
             let mut k_lo = k_at(0.0);
             let last = node_k.len() - 1;
             node_k[last] = node_k[last].max(k_lo);
+            node_v2[last] = node_v2[last].min(vmax2);
             for i in 0..n {
                 let km = k_at((i as f64 + 0.5) * ds);
                 let k_hi = k_at((i + 1) as f64 * ds);
@@ -138,11 +142,11 @@ impl Grid {
                 });
                 mid_k.push(km);
                 node_k.push(k_hi);
+                node_v2.push(vmax2);
                 k_lo = k_hi;
             }
         }
         seg.push(iv.len());
-        let vmax2 = speed_max * speed_max;
         let nodes = iv.len() + 1;
         let ub = (0..nodes)
             .map(|j| {
@@ -154,7 +158,7 @@ impl Grid {
                     k = k.max(mid_k[j]);
                 }
                 let lat = if k > 0.0 { peak / k } else { f64::INFINITY };
-                lat.min(vmax2)
+                lat.min(node_v2[j])
             })
             .collect();
         let rate = iv.iter().map(|i| 2.0 * peak * i.ds).collect();
@@ -813,6 +817,7 @@ fn build<S: Real>(
 /// broken), and the option behind the largest factor: see step 4 of the module docs.
 fn slowing<S: Real>(
     plans: &[Planned<S>],
+    caps: &[f64],
     config: &PlannerConfig,
     rms: bool,
 ) -> (f64, &'static str) {
@@ -831,7 +836,7 @@ fn slowing<S: Real>(
         }
     };
     let mut total = ComfortIntegrals::<S>::default();
-    for (p, i) in plans {
+    for ((p, i), &cap) in plans.iter().zip(caps) {
         total = total.then(*i);
         let c = i.comfort();
         if rms {
@@ -848,11 +853,8 @@ fn slowing<S: Real>(
             libm::sqrt(c.peak_lat.to_f64() / (keep * config.accel_peak_max)),
             "accel_peak_max",
         );
-        if config.speed_max.is_finite() {
-            raise(
-                p.max_speed().to_f64() / (keep * config.speed_max),
-                "speed_max",
-            );
+        if cap.is_finite() {
+            raise(p.max_speed().to_f64() / (keep * cap), "speed_max");
         }
         if config.jerk_max.is_finite() {
             raise(
@@ -873,14 +875,20 @@ fn slowing<S: Real>(
 }
 
 /// The first option that alone forces a trip of `length` m (from rest to rest) longer than
-/// `bound` s: the shortest such trip under a top speed V takes L / V; under |jerk| <= J,
+/// `bound` s: the shortest such trip under top speeds V_k takes sum L_k / V_k (`speed_time`); under |jerk| <= J,
 /// (32 L / J)^(1/3) (bang-bang jerk); under |dv/dt| <= A, 2 sqrt(L / A); under an overall aw (its
 /// whole-trip value is at most the largest segment's), sqrt(1.4 sqrt(12) L / aw) (the cubic
 /// s(t), whose integral of a^2 is the least, 12 L^2 / T^3).
-fn too_slow(length: f64, bound: f64, config: &PlannerConfig, rms: bool) -> Option<&'static str> {
+fn too_slow(
+    length: f64,
+    speed_time: f64,
+    bound: f64,
+    config: &PlannerConfig,
+    rms: bool,
+) -> Option<&'static str> {
     let rms_time = |aw: f64| libm::sqrt(K_XY * libm::sqrt(12.0) * length / aw);
     let checks = [
-        ("speed_max", length / config.speed_max),
+        ("speed_max", speed_time),
         ("jerk_max", libm::cbrt(32.0 * length / config.jerk_max)),
         (
             "accel_peak_max",
@@ -907,9 +915,11 @@ fn too_slow(length: f64, bound: f64, config: &PlannerConfig, rms: bool) -> Optio
 }
 
 /// Plans `path` for the min-time (`rms` true) or the peaks-only objective.
+/// `caps[k]`: segment k's top speed, m/s (`f64::INFINITY`: none).
 pub(super) fn plan<S: Real>(
     path: Path<S>,
     bounds: &[PanelBounds],
+    caps: &[f64],
     config: &PlannerConfig,
     rms: bool,
 ) -> Result<Trajectory<S>, PlanError> {
@@ -918,19 +928,26 @@ pub(super) fn plan<S: Real>(
         .iter()
         .map(|p| p.curve.length().to_f64())
         .collect();
+    if config.moving_start() {
+        // The grid's fixed first node and the uniform slowing of the recheck assume rest.
+        return Err(PlanError::InvalidConfig {
+            field: "start_speed",
+        });
+    }
     let total_length: f64 = lengths.iter().sum();
     let bound = super::duration_bound(&lengths, config);
     // Before any grid: each bound alone already needs a trip longer than the planner allows?
-    if let Some(field) = too_slow(total_length, bound, config, rms) {
+    // Summed segment by segment only under zones: one cap gives the single division, bit for bit.
+    let speed_time = if caps.iter().all(|&c| c == config.speed_max) {
+        total_length / config.speed_max
+    } else {
+        lengths.iter().zip(caps).map(|(l, c)| l / c).sum()
+    };
+    if let Some(field) = too_slow(total_length, speed_time, bound, config, rms) {
         return Err(PlanError::InvalidConfig { field });
     }
     let step = GRID_STEP_M.max(total_length / MAX_GRID_INTERVALS as f64);
-    let grid = Grid::new(
-        &path,
-        step,
-        PEAK_AIM * config.accel_peak_max,
-        config.speed_max,
-    );
+    let grid = Grid::new(&path, step, PEAK_AIM * config.accel_peak_max, caps);
     let b = if rms {
         optimise(&grid, config)
     } else {
@@ -948,7 +965,7 @@ pub(super) fn plan<S: Real>(
         "accel_peak_max"
     };
     for _ in 0..4 {
-        let (need, field) = slowing(&plans, config, rms);
+        let (need, field) = slowing(&plans, caps, config, rms);
         if need <= 1.0 {
             break;
         }
