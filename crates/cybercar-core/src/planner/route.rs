@@ -265,12 +265,21 @@ fn join_from<S: Real>(
         }
         let skip = usize::from(l > 0);
         speeds.extend(leg.waypoint_speeds().iter().skip(skip).copied());
+        // Each inner leg's times from its shifted segments (the stops' times come from the
+        // same sums, so a leg ends exactly when its stop begins).
         for inner in leg.legs() {
+            let (from, to) = (inner.from + first_waypoint, inner.to + first_waypoint);
+            let (Some(a), Some(b)) = (
+                segments.get(from),
+                to.checked_sub(1).and_then(|i| segments.get(i)),
+            ) else {
+                return Err(PlanError::InvalidJoin { leg: l });
+            };
             out_legs.push(Leg {
-                from: inner.from + first_waypoint,
-                to: inner.to + first_waypoint,
-                t_start_s: inner.t_start_s + shift_s,
-                t_end_s: inner.t_end_s + shift_s,
+                from,
+                to,
+                t_start_s: a.t_start.to_f64(),
+                t_end_s: (b.t_start + b.duration()).to_f64(),
             });
         }
         for s in leg.stops() {
