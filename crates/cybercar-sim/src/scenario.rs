@@ -984,7 +984,7 @@ mod tests {
     #[test]
     fn every_range_is_ordered_and_labelled_once() {
         let rows = Scenario::range_rows();
-        assert_eq!(rows.len(), 43);
+        assert_eq!(rows.len(), 45);
         for (i, (label, r)) in rows.iter().enumerate() {
             assert!(
                 r.lo <= r.hi && r.lo.is_finite() && r.hi.is_finite(),
