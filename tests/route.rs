@@ -174,7 +174,12 @@ fn speed_zones_cap_their_segments_in_both_objectives() {
 
 #[test]
 fn a_replan_from_halfway_along_solea_joins_without_a_jump() {
-    let cfg = PlannerConfig::default();
+    for objective in [Objective::Paper, Objective::MinTime, Objective::PeaksOnly] {
+        replan_from_halfway(config(objective));
+    }
+}
+
+fn replan_from_halfway(cfg: PlannerConfig) {
     let first = plan(&SOLEA_NUNES_2006, &cfg).unwrap();
     let t_half = 0.5 * first.duration();
     let here = first.sample(t_half);
@@ -193,7 +198,8 @@ fn a_replan_from_halfway_along_solea_joins_without_a_jump() {
         (start.accel_long - here.accel_long).abs(),
     );
     eprintln!(
-        "join at t = {t_half:.3} s (v {:.4} m/s, dv/dt {:.4} m/s^2): jumps {dv:e} m/s, {da:e} m/s^2; the re-plan {:.2} s, aw {:.4}",
+        "{}: join at t = {t_half:.3} s (v {:.4} m/s, dv/dt {:.4} m/s^2): jumps {dv:e} m/s, {da:e} m/s^2; the re-plan {:.2} s, aw {:.4}",
+        cfg.objective.name(),
         here.v,
         here.accel_long,
         second.duration(),
@@ -208,7 +214,10 @@ fn a_replan_from_halfway_along_solea_joins_without_a_jump() {
     );
     let next = second.sample(1e-3);
     assert!((next.v - start.v).abs() < 1e-3 * (start.accel_long.abs() + 0.01));
-    assert!(second.segments().iter().all(|s| s.comfort.aw < 0.4));
+    if cfg.objective != Objective::PeaksOnly {
+        assert!(second.segments().iter().all(|s| s.comfort.aw < 0.4));
+    }
+    assert!(second.segments().iter().all(|s| s.comfort.peak_long <= 0.6 && s.comfort.peak_lat <= 0.6));
     // Both plans sampled either side of the join: the same speed to the step's change.
     let before = first.sample(t_half - 1e-6);
     assert!((before.v - start.v).abs() < 1e-6);

@@ -169,12 +169,13 @@ impl Grid {
         self.iv.len() + 1
     }
 
-    /// The largest b the peak bounds allow: forward and backward passes from rest, at
-    /// `fraction` of the bounds.
-    fn peaks_only(&self, fraction: f64) -> Vec<f64> {
+    /// The largest b the peak bounds allow: forward and backward passes from `b0` (m^2/s^2; 0:
+    /// at rest) at the first node, at `fraction` of the bounds. The backward pass may lower the
+    /// first node below `b0` (no room to slow down in time): the caller checks.
+    fn peaks_only(&self, fraction: f64, b0: f64) -> Vec<f64> {
         let n = self.nodes();
         let mut b: Vec<f64> = self.ub.iter().map(|&u| fraction * u).collect();
-        b[0] = 0.0;
+        b[0] = b0;
         b[n - 1] = 0.0;
         for i in 0..n - 1 {
             b[i + 1] = b[i + 1].min(b[i] + fraction * self.rate[i]);
@@ -633,8 +634,9 @@ fn cholesky_solve(a: &mut [f64], r: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// The optimised b on the grid (step 2 of the module docs).
-fn optimise(grid: &Grid, config: &PlannerConfig) -> Vec<f64> {
+/// The optimised b on the grid (step 2 of the module docs), from `b0` (m^2/s^2) at the first
+/// node.
+fn optimise(grid: &Grid, config: &PlannerConfig, b0: f64) -> Vec<f64> {
     let c_seg = square(RMS_AIM * config.aw_segment_max / K_XY);
     let c_total = config
         .has_total_target()
@@ -646,7 +648,7 @@ fn optimise(grid: &Grid, config: &PlannerConfig) -> Vec<f64> {
     };
     // A strictly feasible start: half the peaks-only speed, scaled until every r.m.s. value is
     // below half its limit (aw scales with b).
-    let mut b = grid.peaks_only(0.5);
+    let mut b = grid.peaks_only(0.5, 0.0);
     if let Some(s) = problem.sums(&b) {
         let mut worst: f64 = 0.0;
         let (mut tt, mut tq) = (0.0, 0.0);
@@ -661,6 +663,22 @@ fn optimise(grid: &Grid, config: &PlannerConfig) -> Vec<f64> {
         let beta = (0.5 / worst).min(1.0);
         for v in b.iter_mut() {
             *v *= beta;
+        }
+    }
+    if b0 > 0.0 {
+        // A moving start: the first node is fixed at b0, and the start slows from it at a
+        // quarter of the r.m.s. budget's level (a fifth of the peak at most), strictly inside
+        // every bound the ramp meets (the speed bound and the rate bound), then follows the
+        // scaled start above.
+        let a_ramp = (0.25 * libm::sqrt(c_seg)).min(0.2 * config.accel_peak_max);
+        let mut ramp = b0;
+        b[0] = b0;
+        for i in 1..b.len() - 1 {
+            ramp -= 2.0 * a_ramp * grid.iv[i - 1].ds;
+            if ramp <= b[i] {
+                break;
+            }
+            b[i] = ramp.min(0.99 * grid.ub[i]);
         }
     }
     let mut ws = Workspace::default();
@@ -696,13 +714,14 @@ struct Fitted {
     knots: [f64; MAX_PIECES + 1],
 }
 
-/// Fits every segment's grid motion into [`MAX_PIECES`] pieces (step 3 of the module docs).
-fn fit(grid: &Grid, b: &[f64], lengths: &[f64]) -> Vec<Fitted> {
+/// Fits every segment's grid motion into [`MAX_PIECES`] pieces (step 3 of the module docs),
+/// from speed `v_start` (m/s) and first knot `a_start` (m/s^2).
+fn fit(grid: &Grid, b: &[f64], lengths: &[f64], v_start: f64, a_start: f64) -> Vec<Fitted> {
     let n = lengths.len();
     let np = MAX_PIECES;
     let mut out = Vec::with_capacity(n);
-    let mut v0 = 0.0f64;
-    let mut a0 = 0.0f64;
+    let mut v0 = v_start;
+    let mut a0 = a_start;
     for k in 0..n {
         let (i0, i1) = (grid.seg[k], grid.seg[k + 1]);
         // Node times and speeds within the segment (constant acceleration per interval).
@@ -789,12 +808,14 @@ fn fit(grid: &Grid, b: &[f64], lengths: &[f64]) -> Vec<Fitted> {
 /// One built segment: its profile and comfort integrals.
 type Planned<S> = (SpeedProfile<S>, ComfortIntegrals<S>);
 
-/// Builds the segments from the fitted knots slowed uniformly by `sigma` (>= 1).
+/// Builds the segments from the fitted knots slowed uniformly by `sigma` (>= 1; 1 for a moving
+/// start, which starts at `v_start` m/s).
 fn build<S: Real>(
     path: &Path<S>,
     bounds: &[PanelBounds],
     fitted: &[Fitted],
     sigma: f64,
+    v_start: f64,
 ) -> Result<Vec<Planned<S>>, PlanError> {
     let mut out = Vec::with_capacity(fitted.len());
     let mut v0 = S::zero();
@@ -803,7 +824,7 @@ fn build<S: Real>(
         for (o, a) in knots.iter_mut().zip(&fk.knots) {
             *o = S::from_f64(a / (sigma * sigma));
         }
-        let start = if k == 0 { S::zero() } else { v0 };
+        let start = if k == 0 { S::from_f64(v_start) } else { v0 };
         let profile = SpeedProfile::from_knots(start, S::from_f64(fk.duration * sigma), &knots)
             .map_err(|_| PlanError::Uncomfortable { segment: k })?;
         v0 = profile.end_speed();
@@ -914,6 +935,68 @@ fn too_slow(
     checks.into_iter().find(|&(_, t)| t > bound).map(|(f, _)| f)
 }
 
+/// Steps 1-4 of the module docs from a moving start: b_0 = `start_speed`^2 fixed on the grid and
+/// `start_accel` the fit's first knot. A uniform slowing would change the start speed, so where
+/// the recheck finds a bound broken the grid is solved again with every bound tightened by the
+/// slowing factor it asked for (speed caps / sigma, peaks and r.m.s. limits / sigma^2), at most
+/// four times. Errors: the start speed above the first node's lateral or zone bound, or no room
+/// to slow down from it within the peak bound (`start_speed`); a bound still broken after the
+/// re-solves (naming it).
+fn moving_start<S: Real>(
+    path: &Path<S>,
+    bounds: &[PanelBounds],
+    caps: &[f64],
+    config: &PlannerConfig,
+    rms: bool,
+    step: f64,
+    lengths: &[f64],
+) -> Result<Vec<Planned<S>>, PlanError> {
+    let (v0, a0) = (config.start_speed, config.start_accel);
+    let b0 = v0 * v0;
+    let start_error = PlanError::InvalidConfig {
+        field: "start_speed",
+    };
+    let mut tight = 1.0f64;
+    let mut last = "accel_peak_max";
+    for _ in 0..5 {
+        let t2 = tight * tight;
+        let tight_caps: Vec<f64> = caps.iter().map(|c| c / tight).collect();
+        let grid = Grid::new(
+            path,
+            step,
+            PEAK_AIM * config.accel_peak_max / t2,
+            &tight_caps,
+        );
+        if !(b0 < grid.ub[0]) {
+            return Err(start_error);
+        }
+        let reachable = grid.peaks_only(1.0, b0);
+        if reachable[0] < b0 {
+            return Err(start_error);
+        }
+        let b = if rms {
+            let tightened = PlannerConfig {
+                aw_segment_max: config.aw_segment_max / t2,
+                aw_total_target: config.aw_total_target / t2,
+                accel_peak_max: config.accel_peak_max / t2,
+                ..*config
+            };
+            optimise(&grid, &tightened, b0)
+        } else {
+            reachable
+        };
+        let fitted = fit(&grid, &b, lengths, v0, a0);
+        let plans = build(path, bounds, &fitted, 1.0, v0)?;
+        let (need, field) = slowing(&plans, caps, config, rms);
+        if need <= 1.0 {
+            return Ok(plans);
+        }
+        last = field;
+        tight *= need * (1.0 + 1e-3);
+    }
+    Err(PlanError::InvalidConfig { field: last })
+}
+
 /// Plans `path` for the min-time (`rms` true) or the peaks-only objective.
 /// `caps[k]`: segment k's top speed, m/s (`f64::INFINITY`: none).
 pub(super) fn plan<S: Real>(
@@ -928,12 +1011,6 @@ pub(super) fn plan<S: Real>(
         .iter()
         .map(|p| p.curve.length().to_f64())
         .collect();
-    if config.moving_start() {
-        // The grid's fixed first node and the uniform slowing of the recheck assume rest.
-        return Err(PlanError::InvalidConfig {
-            field: "start_speed",
-        });
-    }
     let total_length: f64 = lengths.iter().sum();
     let bound = super::duration_bound(&lengths, config);
     // Before any grid: each bound alone already needs a trip longer than the planner allows?
@@ -947,15 +1024,6 @@ pub(super) fn plan<S: Real>(
         return Err(PlanError::InvalidConfig { field });
     }
     let step = GRID_STEP_M.max(total_length / MAX_GRID_INTERVALS as f64);
-    let grid = Grid::new(&path, step, PEAK_AIM * config.accel_peak_max, caps);
-    let b = if rms {
-        optimise(&grid, config)
-    } else {
-        grid.peaks_only(1.0)
-    };
-    let fitted = fit(&grid, &b, &lengths);
-    let mut sigma = 1.0;
-    let mut plans = build(&path, bounds, &fitted, sigma)?;
     // The option the trip's length is blamed on if it exceeds the bound.
     let mut binding = if rms && config.has_total_target() {
         "aw_total_target"
@@ -964,20 +1032,34 @@ pub(super) fn plan<S: Real>(
     } else {
         "accel_peak_max"
     };
-    for _ in 0..4 {
-        let (need, field) = slowing(&plans, caps, config, rms);
-        if need <= 1.0 {
-            break;
+    let plans = if config.moving_start() {
+        moving_start(&path, bounds, caps, config, rms, step, &lengths)?
+    } else {
+        let grid = Grid::new(&path, step, PEAK_AIM * config.accel_peak_max, caps);
+        let b = if rms {
+            optimise(&grid, config, 0.0)
+        } else {
+            grid.peaks_only(1.0, 0.0)
+        };
+        let fitted = fit(&grid, &b, &lengths, 0.0, 0.0);
+        let mut sigma = 1.0;
+        let mut plans = build(&path, bounds, &fitted, sigma, 0.0)?;
+        for _ in 0..4 {
+            let (need, field) = slowing(&plans, caps, config, rms);
+            if need <= 1.0 {
+                break;
+            }
+            binding = field;
+            sigma *= need * (1.0 + 1e-9);
+            plans = build(&path, bounds, &fitted, sigma, 0.0)?;
         }
-        binding = field;
-        sigma *= need * (1.0 + 1e-9);
-        plans = build(&path, bounds, &fitted, sigma)?;
-    }
+        plans
+    };
     let mut segments = Vec::with_capacity(plans.len());
     let mut total = ComfortIntegrals::default();
     let mut t = S::zero();
     let mut speeds = Vec::with_capacity(plans.len() + 1);
-    speeds.push(S::zero());
+    speeds.push(S::from_f64(config.start_speed));
     for (k, (profile, integrals)) in plans.into_iter().enumerate() {
         if profile.min_speed() < S::from_f64(-1e-9) {
             return Err(PlanError::Uncomfortable { segment: k });
