@@ -40,7 +40,9 @@ def test_the_vehicle_waits_at_rest_in_a_dwell() -> None:
     assert (r.x, r.y) == pytest.approx((40.0, 31.2), abs=1e-5)
     s = traj.sample(0.5)
     waiting = (s["t"] > stop["arrive_s"]) & (s["t"] < stop["depart_s"])
-    assert waiting.sum() == 39 and (s["v"][waiting] == 0.0).all()
+    # 20 s of dwell sampled every 0.5 s: 40 samples strictly inside (the ends are not on the
+    # grid).
+    assert waiting.sum() == 40 and (s["v"][waiting] == 0.0).all()
     # Pickling re-plans the route with its stops.
     again = pickle.loads(pickle.dumps(traj))
     assert again.stops == traj.stops and again.legs == traj.legs
@@ -54,7 +56,7 @@ def test_a_moving_start_and_zones() -> None:
     assert (r0.v, r0.accel_long) == (1.5, 0.05)
     assert traj.options["start_speed"] == 1.5
     s = traj.sample(0.01)
-    second = s["s"] >= 30.0 + 1e-6
+    second = s["s"] >= traj.segments[0]["s"]
     assert s["v"][second].max() <= 1.0
     assert len(traj.legs) == 1 and traj.stops == []
 
