@@ -217,7 +217,10 @@ fn replan_from_halfway(cfg: PlannerConfig) {
     if cfg.objective != Objective::PeaksOnly {
         assert!(second.segments().iter().all(|s| s.comfort.aw < 0.4));
     }
-    assert!(second.segments().iter().all(|s| s.comfort.peak_long <= 0.6 && s.comfort.peak_lat <= 0.6));
+    assert!(second
+        .segments()
+        .iter()
+        .all(|s| s.comfort.peak_long <= 0.6 && s.comfort.peak_lat <= 0.6));
     // Both plans sampled either side of the join: the same speed to the step's change.
     let before = first.sample(t_half - 1e-6);
     assert!((before.v - start.v).abs() < 1e-6);

@@ -50,6 +50,17 @@
 //! `speed_max` and `jerk_max` (default: none) hold for both objectives: the loop caps the
 //! waypoint speeds by `speed_max` and lengthens a segment whose speed or jerk exceeds them.
 //!
+//! # A moving start
+//! `start_speed` v_s and `start_accel` a_s ([`START_RANGES`]; default 0: at rest) plan from a
+//! vehicle already moving at the first waypoint; the trajectory's speed and dv/dt at t = 0 (and
+//! before) are v_s and a_s. The paper loop fixes v_0 = v_s in the waypoint-speed solve (its term
+//! moves to the right-hand side) and in the passes of Eq. 4 (step (b1) never lowers it), and
+//! builds the first segment with [`SpeedProfile::with_start_accel`] (the least-acceleration
+//! five-piece profile whose first knot is a_s; its derivation is in the profile module). Min-time
+//! and peaks-only fix b_0 = v_s^2 on the grid and a_s as the fit's first knot; their recheck
+//! re-solves with tightened bounds instead of slowing uniformly, which would change v_s
+//! (`min_time`). Stops, speed zones and the legs of a route are [`route`]'s.
+//!
 //! # The figures are the trajectory's
 //! Every aw_k, the overall aw and the peaks a plan reports come from
 //! [`segment_integrals_bounded`](crate::comfort::segment_integrals_bounded): the lateral peak is
@@ -60,8 +71,8 @@
 //! (tests/comfort_resampled.rs).
 //!
 //! # Bounds, each checked before the work it bounds
-//! 1. Every option inside [`OPTION_RANGES`] ([`PlannerConfig::validate`]; the error names the
-//!    field).
+//! 1. Every option inside [`OPTION_RANGES`] and [`START_RANGES`] ([`PlannerConfig::validate`];
+//!    the error names the field).
 //! 2. At most [`MAX_WAYPOINTS`] waypoints (paper loop, peaks-only), [`MAX_WAYPOINTS_MIN_TIME`] for
 //!    min-time (its Newton step solves a dense system with a row per segment), before the path
 //!    is built.
@@ -96,6 +107,7 @@
 //!
 //! [`MAX_PIECES`]: crate::profile::MAX_PIECES
 //! [`SpeedProfile::new`]: crate::profile::SpeedProfile::new
+//! [`SpeedProfile::with_start_accel`]: crate::profile::SpeedProfile::with_start_accel
 
 #[cfg(feature = "alloc")]
 mod min_time;
@@ -439,7 +451,9 @@ mod owned {
     }
 
     /// Plans a comfortable trajectory through `waypoints` (x, y in m, theta in rad; the vehicle
-    /// starts and ends at rest) by the loop of the module docs.
+    /// starts at rest, or at `start_speed` and `start_accel`, and ends at rest) by the loop of
+    /// the module docs (or the objective's optimiser). Stops and speed zones:
+    /// [`route::plan_route`](super::route::plan_route).
     ///
     /// ```
     /// use cybercar_core::planner::{plan, PlannerConfig, PlanError};

@@ -3,8 +3,8 @@
 //! # Problem
 //! Least t_fin over the speed along the (fixed) quintic path, subject to every segment's
 //! aw_k < `aw_segment_max`, the whole trip's aw <= `aw_total_target`, |dv/dt| and |k v^2| <=
-//! `accel_peak_max`, v <= `speed_max`, |jerk| <= `jerk_max`, v >= 0, at rest at both ends, C1
-//! speed.
+//! `accel_peak_max`, v <= `speed_max` (and each segment's speed zone), |jerk| <= `jerk_max`,
+//! v >= 0, at rest at both ends (or from a moving start: [`moving_start`]), C1 speed.
 //!
 //! # Method
 //! 1. **Grid.** b = v^2 at nodes on an arc-length grid (~[`GRID_STEP_M`] apart, or the path's
