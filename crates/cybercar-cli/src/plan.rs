@@ -123,6 +123,16 @@ pub struct PlanArgs {
     pub start_accel: Option<f64>,
 }
 
+/// What `cybercar plan` planned: the route as given, its posed waypoints and the trajectory.
+pub struct PlannedRoute {
+    /// The waypoints as read (stops and zones included).
+    pub route: Vec<Waypoint>,
+    /// The posed waypoints, the chosen headings included.
+    pub points: Vec<Pose<f64>>,
+    /// The planned trajectory.
+    pub traj: Trajectory<f64>,
+}
+
 /// The command-line option behind a planner configuration field.
 fn option_of(field: &str) -> &str {
     match field {
@@ -198,9 +208,7 @@ impl PlanArgs {
     /// Loads the waypoints once and plans; returns the route as given, its posed waypoints
     /// (the figures draw them) and the trajectory. Bad input becomes an [`InputError`] naming
     /// its source.
-    pub fn waypoints_and_trajectory(
-        &self,
-    ) -> anyhow::Result<(Vec<Waypoint>, Vec<Pose<f64>>, Trajectory<f64>)> {
+    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<PlannedRoute> {
         let (source, route) = self.load_waypoints()?;
         let points = pose_waypoints(&route)
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
@@ -217,7 +225,11 @@ impl PlanArgs {
         })?;
         cybercar_sim::ranges::check_plan(traj.length(), traj.duration())
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
-        Ok((route, points, traj))
+        Ok(PlannedRoute {
+            route,
+            points,
+            traj,
+        })
     }
 
     /// The command line that regenerates the export (the Rust source's header): the
@@ -335,7 +347,11 @@ struct PlanJson {
 
 /// Runs `cybercar plan`.
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    let (route, points, traj) = args.waypoints_and_trajectory()?;
+    let PlannedRoute {
+        route,
+        points,
+        traj,
+    } = args.waypoints_and_trajectory()?;
     // Render completely first, then write once: no half-written output.
     let text = if args.json {
         let doc = PlanJson {

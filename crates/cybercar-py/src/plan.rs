@@ -566,7 +566,8 @@ impl Trajectory {
         config_to_dict(py, &self.config)
     }
 
-    /// The reference at time `t` (s); at rest at the first or last pose outside [0, t_fin].
+    /// The reference at time `t` (s); outside [0, t_fin] at the first pose (at rest, or in a
+    /// moving start's state) or at rest at the last; at rest at a stop during its dwell.
     fn at(&self, py: Python<'_>, t: f64) -> PyResult<RefSample> {
         if !t.is_finite() {
             return Err(Failure::Plan(format!("t must be finite, got {t}")).into_pyerr(py));

@@ -22,8 +22,9 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Plans the scenario's path with the core planner (default comfort settings unless the
-    /// `[path]` table sets the objective, aw_total_target, speed_max or jerk_max; the car's
+    /// Plans the scenario's path with the core planner's route planner (stops and speed zones
+    /// of inline-table waypoints; default comfort settings unless the `[path]` table sets the
+    /// objective, aw_total_target, speed_max, jerk_max, start_speed or start_accel; the car's
     /// wheelbase for the reference steering angle; the cascade uses the default wheelbase as its
     /// virtual one). `None` for AGV scenarios driven by Soysal's references.
     pub fn for_scenario(sc: &Scenario) -> Result<Option<Plan>, SimError> {

@@ -57,7 +57,10 @@ pub fn check_waypoints(points: &[Waypoint], config: &PlannerConfig) -> Result<()
                 field: "dwell_s",
             });
         }
-        if w.speed_max.is_some_and(|v| !(v >= MIN_ZONE_SPEED)) {
+        // NaN is refused too: it is not >= the minimum.
+        if w.speed_max
+            .is_some_and(|v| v.is_nan() || v < MIN_ZONE_SPEED)
+        {
             return Err(PlanError::InvalidWaypoint {
                 waypoint: i,
                 field: "speed_max",
