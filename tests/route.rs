@@ -319,3 +319,60 @@ fn join_carries_segments_over_and_refuses_what_does_not_fit() {
         PlanError::InvalidJoin { leg: 1 }
     );
 }
+
+#[test]
+fn stops_at_the_ends_wait_before_departure_and_are_reported_at_arrival() {
+    let mut w = three_stops();
+    w[0].stop = true;
+    w[0].dwell_s = 4.0;
+    w[0].name = Some("depot".to_string());
+    w[15].stop = true;
+    w[15].dwell_s = 60.0;
+    let t = plan_route::<f64>(&w, &PlannerConfig::default()).unwrap();
+    let plain = plan_route::<f64>(&three_stops(), &PlannerConfig::default()).unwrap();
+    // Everything 4 s later; the last stop does not lengthen the trajectory.
+    assert!((t.duration() - plain.duration() - 4.0).abs() < 1e-9);
+    let (first, last) = (&t.stops()[0], &t.stops()[4]);
+    assert_eq!(
+        (first.waypoint, first.arrive_s, first.depart_s),
+        (0, 0.0, 4.0)
+    );
+    assert_eq!((last.waypoint, last.arrive_s), (15, t.duration()));
+    assert_eq!(last.depart_s, t.duration() + 60.0);
+    assert_eq!(t.legs()[0].t_start_s, 4.0);
+    let mut cursor = t.cursor();
+    for time in [0.0, 1.0, 3.999, 4.0] {
+        let s = t.sample(time);
+        assert_eq!(cursor.sample(time), s);
+        assert_eq!((s.v, s.accel_long), (0.0, 0.0), "t = {time}");
+        if time < 4.0 {
+            // Waiting (at the departure instant the first leg's jerk begins).
+            assert_eq!(t.motion(time).jerk, 0.0);
+        }
+        assert_eq!((s.pose.x, s.pose.y), (3.0, 7.0));
+    }
+    assert!(t.sample(4.5).v > 0.0);
+}
+
+#[test]
+fn a_cast_route_still_waits_in_its_dwells() {
+    let t = plan_route::<f64>(&three_stops(), &PlannerConfig::default()).unwrap();
+    let f = t.cast::<f32>();
+    assert_eq!(f.stops().len(), 3);
+    for s in t.stops().iter().filter(|s| s.depart_s > s.arrive_s) {
+        for frac in [0.01, 0.5, 0.99] {
+            let time = s.arrive_s + frac * (s.depart_s - s.arrive_s);
+            let r = f.sample(time as f32);
+            assert_eq!(
+                (r.v, r.accel_long, r.accel_lat),
+                (0.0, 0.0, 0.0),
+                "t = {time}"
+            );
+        }
+    }
+    let blob = encode(&f.view());
+    let buf = TrajectoryBuf::<f32, 16, 4096>::from_blob(&blob).unwrap();
+    let wait = (t.stops()[0].arrive_s + 5.0) as f32;
+    assert_eq!(buf.view().sample(wait), f.sample(wait));
+    assert_eq!(buf.view().sample(wait).v, 0.0);
+}
