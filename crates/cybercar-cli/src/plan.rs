@@ -422,5 +422,26 @@ pub fn table(traj: &Trajectory<f64>) -> String {
         "Total r.m.s. acceler.", total.awx, total.awy, total.aw
     );
     let _ = writeln!(s, "s_fin = {:.4} m.  t_fin = {:.4} s.", total.s, total.t);
+    if !traj.stops().is_empty() {
+        // A route with stops: the r.m.s. line is over the moving time, t_fin counts the dwells.
+        let _ = writeln!(
+            s,
+            "{} legs, moving {:.4} s (the r.m.s. line is over the moving time).",
+            traj.legs().len(),
+            traj.moving_time()
+        );
+        for stop in traj.stops() {
+            let _ = writeln!(
+                s,
+                "stop at waypoint {}{}: {:.2} s -> {:.2} s",
+                stop.waypoint,
+                stop.name
+                    .as_deref()
+                    .map_or(String::new(), |n| format!(" ({n})")),
+                stop.arrive_s,
+                stop.depart_s
+            );
+        }
+    }
     s
 }

@@ -81,6 +81,16 @@ fn the_worked_example_reports_its_legs_and_stops() {
         assert_eq!(t_fin, legs[3]["t_end_s"].as_f64().unwrap());
         assert!(doc["total"]["aw"].as_f64().unwrap() <= 0.28);
     }
+    // The table names the stops and the moving time; without stops it has neither.
+    let out = cybercar(&["plan", "--waypoints", file.to_str().unwrap()]);
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(table.contains("4 legs, moving 176.0663 s"), "{table}");
+    assert!(
+        table.contains("stop at waypoint 7 (h: library): 78.61 s -> 98.61 s"),
+        "{table}"
+    );
+    let plain = cybercar(&["plan", "--example", "solea"]);
+    assert!(!String::from_utf8(plain.stdout).unwrap().contains("legs"));
     // Without stops the JSON has one leg and no stops.
     let plain = json_of(&cybercar(&["plan", "--example", "solea", "--json"]));
     assert_eq!(plain["legs"].as_array().unwrap().len(), 1);
