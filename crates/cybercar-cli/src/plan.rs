@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use anyhow::Context;
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::export::{self, BlobScalar};
-use cybercar_core::planner::{plan, Objective, PlanError, PlannerConfig};
-use cybercar_core::trajectory::{SegmentSummary, Trajectory};
+use cybercar_core::planner::route::plan_route;
+use cybercar_core::planner::{pose_waypoints, Objective, PlanError, PlannerConfig, Waypoint};
+use cybercar_core::trajectory::{Leg, SegmentSummary, Stop, Trajectory};
 use cybercar_core::Pose;
 use cybercar_sim::geo::{GeoOrigin, GeoRoute};
 use serde::Serialize;
@@ -67,8 +68,9 @@ impl From<ObjectiveArg> for Objective {
 #[derive(clap::Args, Debug)]
 pub struct PlanArgs {
     /// Waypoint file: JSON (or TOML if it ends in .toml) with a top-level `waypoints` array of
-    /// objects with x (m), y (m), theta (rad); other keys are ignored. Or a GeoJSON route (a
-    /// name ending in .geojson, or a Feature / FeatureCollection): one LineString of
+    /// objects with x (m), y (m), theta (rad; optional), and optionally stop (bool), dwell_s
+    /// (s), name and speed_max (m/s, to the next waypoint); other keys are ignored. Or a GeoJSON
+    /// route (a name ending in .geojson, or a Feature / FeatureCollection): one LineString of
     /// [longitude, latitude] and stop Points (docs/routes.md).
     #[arg(
         long,
@@ -120,16 +122,31 @@ pub struct PlanArgs {
     /// tan(this) / wheelbase anywhere is refused.
     #[arg(long, value_name = "RAD", allow_negative_numbers = true)]
     pub steering_max: Option<f64>,
+    /// Speed at the first waypoint, m/s (default 0: at rest; 0 to 50).
+    #[arg(long, value_name = "V", allow_negative_numbers = true)]
+    pub start_speed: Option<f64>,
+    /// dv/dt at the first waypoint, m/s^2 (default 0; -10 to 10, not negative at rest).
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
+    pub start_accel: Option<f64>,
+}
+
+/// What `cybercar plan` planned: the route as given, its posed waypoints, the trajectory and
+/// the geographic route it came from.
+pub struct PlannedRoute {
+    /// The waypoints as read (stops and zones included).
+    pub route: Vec<Waypoint>,
+    /// The posed waypoints, the chosen headings included.
+    pub points: Vec<Pose<f64>>,
+    /// The planned trajectory.
+    pub traj: Trajectory<f64>,
+    /// The GeoJSON route (origin, stops), `None` for metric waypoints.
+    pub geo: Option<GeoRoute>,
 }
 
 /// `--origin LAT,LON`, checked (one line naming what is wrong).
 fn parse_origin(text: &str) -> Result<GeoOrigin, String> {
     GeoOrigin::parse(text).map_err(|e| e.to_string())
 }
-
-/// What `plan` planned: the posed waypoints, the trajectory, and the geographic route (`None`
-/// for metric waypoints).
-pub type Planned = (Vec<Pose<f64>>, Trajectory<f64>, Option<GeoRoute>);
 
 /// The command-line option behind a planner configuration field.
 fn option_of(field: &str) -> &str {
@@ -139,20 +156,19 @@ fn option_of(field: &str) -> &str {
         "jerk_max" => "--jerk-max",
         "steering_max" => "--steering-max",
         "wheelbase" => "--wheelbase",
+        "start_speed" => "--start-speed",
+        "start_accel" => "--start-accel",
         other => other,
     }
 }
 
 /// `; range lo to hi unit` for a field of the planner's documented ranges, else nothing.
 fn documented_range(field: &str) -> String {
-    cybercar_core::planner::OPTION_RANGES
-        .iter()
-        .find(|r| r.field == field)
-        .map_or(String::new(), |r| {
-            format!("; range {:e} to {:e} {}", r.lo, r.hi, r.unit)
-                .trim_end()
-                .to_string()
-        })
+    PlannerConfig::range_of(field).map_or(String::new(), |r| {
+        format!("; range {:e} to {:e} {}", r.lo, r.hi, r.unit)
+            .trim_end()
+            .to_string()
+    })
 }
 
 impl PlanArgs {
@@ -171,7 +187,10 @@ impl PlanArgs {
             (None, Some(Example::Solea)) => Ok((
                 "example solea".to_string(),
                 waypoints::Route {
-                    poses: SOLEA_NUNES_2006.to_vec(),
+                    waypoints: SOLEA_NUNES_2006
+                        .iter()
+                        .map(|&p| Waypoint::from(p))
+                        .collect(),
                     geo: None,
                 },
             )),
@@ -200,18 +219,25 @@ impl PlanArgs {
         if let Some(a) = self.steering_max {
             c.steering_max = a;
         }
+        if let Some(v) = self.start_speed {
+            c.start_speed = v;
+        }
+        if let Some(a) = self.start_accel {
+            c.start_accel = a;
+        }
         c
     }
 
-    /// Loads the waypoints once and plans; returns both (the figures draw the waypoints) and
-    /// the geographic route (`None` for metric waypoints). Bad input becomes an [`InputError`]
-    /// naming its source.
-    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<Planned> {
-        let (source, route) = self.load_waypoints()?;
-        let points = route.poses;
-        crate::waypoints::check_ranges(&points, self.wheelbase)
+    /// Loads the waypoints once and plans; returns the route as given, its posed waypoints
+    /// (the figures draw them), the trajectory and the geographic route (`None` for metric
+    /// waypoints). Bad input becomes an [`InputError`] naming its source.
+    pub fn waypoints_and_trajectory(&self) -> anyhow::Result<PlannedRoute> {
+        let (source, waypoints::Route { waypoints: route, geo }) = self.load_waypoints()?;
+        let points = pose_waypoints(&route)
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
-        let traj = plan(&points, &self.config()).map_err(|e| match e {
+        crate::waypoints::check_ranges(&points, &route, self.wheelbase)
+            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
+        let traj = plan_route(&route, &self.config()).map_err(|e| match e {
             PlanError::InvalidConfig { field } => InputError::from_display(format!(
                 "{}: out of range for the {} objective ({e}{})",
                 option_of(field),
@@ -222,7 +248,12 @@ impl PlanArgs {
         })?;
         cybercar_sim::ranges::check_plan(traj.length(), traj.duration())
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
-        Ok((points, traj, route.geo))
+        Ok(PlannedRoute {
+            route,
+            points,
+            traj,
+            geo,
+        })
     }
 
     /// The command line that regenerates the export (the Rust source's header): the
@@ -250,6 +281,8 @@ impl PlanArgs {
             ("--speed-max", self.speed_max),
             ("--jerk-max", self.jerk_max),
             ("--steering-max", self.steering_max),
+            ("--start-speed", self.start_speed),
+            ("--start-accel", self.start_accel),
         ] {
             if let Some(v) = value {
                 c.push_str(&format!(" {flag} {v:?}"));
@@ -299,7 +332,7 @@ fn write_export(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
 impl PlanArgs {
     /// The v(s) comparison of the figures: the paper loop, min-time at aw 0.28 and 0.315, and
     /// peaks-only, each with these arguments' other options.
-    pub fn comparison(&self, points: &[Pose<f64>]) -> Vec<(String, Trajectory<f64>)> {
+    pub fn comparison(&self, route: &[Waypoint]) -> Vec<(String, Trajectory<f64>)> {
         let base = self.config();
         let runs = [
             (
@@ -318,7 +351,7 @@ impl PlanArgs {
                     aw_total_target: target,
                     ..base
                 };
-                let t = plan(points, &cfg).ok()?;
+                let t = plan_route(route, &cfg).ok()?;
                 Some((format!("{label}: {:.1} s", t.duration()), t))
             })
             .collect()
@@ -335,11 +368,21 @@ struct PlanJson {
     /// The origin of a GeoJSON route's east-north-up frame (`{"lat", "lon"}`, deg): x is east
     /// and y north of it, in m. `null` for metric waypoints.
     origin: Option<GeoOrigin>,
+    /// The legs between rests (one without stops): from, to (waypoint indices), t_start_s,
+    /// t_end_s.
+    legs: Vec<Leg>,
+    /// The stops: waypoint, name, arrive_s, depart_s.
+    stops: Vec<Stop>,
 }
 
 /// Runs `cybercar plan`.
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    let (points, traj, geo) = args.waypoints_and_trajectory()?;
+    let PlannedRoute {
+        route,
+        points,
+        traj,
+        geo,
+    } = args.waypoints_and_trajectory()?;
     // Render completely first, then write once: no half-written output.
     let text = if args.json {
         let doc = PlanJson {
@@ -347,6 +390,8 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             total: traj.total_summary(),
             waypoints: points.clone(),
             origin: geo.as_ref().map(|g| g.origin),
+            legs: traj.legs().to_vec(),
+            stops: traj.stops().to_vec(),
         };
         let mut s = serde_json::to_string(&doc).context("encoding the plan as JSON")?;
         s.push('\n');
@@ -360,7 +405,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             .with_context(|| format!("--export {}", path.display()))?;
     }
     if let Some(dir) = &args.figures {
-        let comparison = args.comparison(&points);
+        let comparison = args.comparison(&route);
         crate::figures::write_plan_figures(&traj, &points, &comparison, geo.as_ref(), dir)
             .with_context(|| format!("--figures {}", dir.display()))?;
     }
@@ -409,5 +454,26 @@ pub fn table(traj: &Trajectory<f64>) -> String {
         "Total r.m.s. acceler.", total.awx, total.awy, total.aw
     );
     let _ = writeln!(s, "s_fin = {:.4} m.  t_fin = {:.4} s.", total.s, total.t);
+    if !traj.stops().is_empty() {
+        // A route with stops: the r.m.s. line is over the moving time, t_fin counts the dwells.
+        let _ = writeln!(
+            s,
+            "{} legs, moving {:.4} s (the r.m.s. line is over the moving time).",
+            traj.legs().len(),
+            traj.moving_time()
+        );
+        for stop in traj.stops() {
+            let _ = writeln!(
+                s,
+                "stop at waypoint {}{}: {:.2} s -> {:.2} s",
+                stop.waypoint,
+                stop.name
+                    .as_deref()
+                    .map_or(String::new(), |n| format!(" ({n})")),
+                stop.arrive_s,
+                stop.depart_s
+            );
+        }
+    }
     s
 }

@@ -1,21 +1,32 @@
 //! Reading waypoint files: JSON or TOML with a top-level `waypoints` array of {x, y, theta};
 //! a waypoint's `theta` may be left out, and the planner chooses it
-//! ([`cybercar_core::planner::headings`]). A GeoJSON route (a name ending in `.geojson`, or JSON
-//! whose `"type"` is `Feature` or `FeatureCollection`) is read by [`cybercar_sim::geo`] into
-//! metric waypoints of its local east-north-up frame.
+//! ([`cybercar_core::planner::headings`]); `stop`, `dwell_s`, `name` and `speed_max` make a
+//! route with stops and speed zones ([`cybercar_core::planner::route`]). A GeoJSON route (a name
+//! ending in `.geojson`, or JSON whose `"type"` is `Feature` or `FeatureCollection`) is read by
+//! [`cybercar_sim::geo`] into metric waypoints of its local east-north-up frame, its stop Points
+//! marked on their vertices.
 
 use std::path::Path;
 
+use cybercar_core::planner::Waypoint;
 use cybercar_core::Pose;
 use serde::Deserialize;
 
-/// One waypoint as written in a file (other keys, e.g. `name`, are ignored).
+/// One waypoint as written in a file (other keys are ignored).
 #[derive(Debug, Deserialize)]
 struct WaypointRecord {
     x: f64,
     y: f64,
     #[serde(default)]
     theta: Option<f64>,
+    #[serde(default)]
+    stop: bool,
+    #[serde(default)]
+    dwell_s: f64,
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    speed_max: Option<f64>,
 }
 
 /// The file's shape (other top-level keys are ignored).
@@ -72,10 +83,12 @@ pub enum WaypointFileError {
     },
 }
 
-/// Checks the waypoints (count, coordinates, headings) and `--wheelbase` against the ranges a
-/// scenario's `path.waypoints` and `car.wheelbase_m` declare.
+/// Checks the waypoints (count, coordinates, headings, dwell times, speed zones; `route[i]`
+/// posed as `points[i]`) and `--wheelbase` against the ranges a scenario's `path.waypoints`
+/// and `car.wheelbase_m` declare.
 pub fn check_ranges(
     points: &[Pose<f64>],
+    route: &[Waypoint],
     wheelbase: Option<f64>,
 ) -> Result<(), cybercar_sim::SimError> {
     use cybercar_sim::ranges::{check_all, MAX_WAYPOINTS};
@@ -89,28 +102,30 @@ pub fn check_ranges(
             format!("{} waypoints, at most {MAX_WAYPOINTS}", points.len()),
         ));
     }
-    for (i, p) in points.iter().enumerate() {
-        check_all(
-            PathSpec::WAYPOINT_RANGES,
-            &cybercar_sim::scenario::PathWaypoint::posed(p.x, p.y, p.theta),
-            &format!("waypoint {i}"),
-        )?;
+    for (i, (p, w)) in points.iter().zip(route).enumerate() {
+        let record = cybercar_sim::scenario::PathWaypoint {
+            dwell_s: Some(w.dwell_s),
+            speed_max: w.speed_max,
+            ..cybercar_sim::scenario::PathWaypoint::posed(p.x, p.y, p.theta)
+        };
+        check_all(PathSpec::WAYPOINT_RANGES, &record, &format!("waypoint {i}"))?;
     }
     Ok(())
 }
 
-/// A waypoint file as read: the posed waypoints and, for a GeoJSON route, the route (its origin
-/// and stops).
+/// A waypoint file as read: the waypoints (stops and zones included) and, for a GeoJSON route,
+/// the route (its origin and stops).
 #[derive(Debug)]
 pub struct Route {
-    /// The posed waypoints, m and rad (headings the planner chose included).
-    pub poses: Vec<Pose<f64>>,
+    /// The waypoints as read, m and rad (headings not given are left to the planner).
+    pub waypoints: Vec<Waypoint>,
     /// The geographic route, `None` for a metric waypoint file.
     pub geo: Option<cybercar_sim::geo::GeoRoute>,
 }
 
 /// Reads the waypoints of `path`: a GeoJSON route (in the frame of `origin`, default its first
-/// position), TOML if the name ends in `.toml`, JSON otherwise.
+/// position), TOML if the name ends in `.toml`, JSON otherwise; checked to pose
+/// ([`cybercar_core::planner::pose_waypoints`]).
 pub fn read_route(
     path: &Path,
     origin: Option<cybercar_sim::geo::GeoOrigin>,
@@ -121,13 +136,13 @@ pub fn read_route(
             path: shown.clone(),
             source,
         })?;
-    let pose = |points: &[cybercar_core::planner::Waypoint]| {
-        cybercar_core::planner::pose_waypoints(points).map_err(|source| {
-            WaypointFileError::Waypoints {
+    let posable = |points: Vec<Waypoint>| {
+        cybercar_core::planner::pose_waypoints(&points)
+            .map(|_| points)
+            .map_err(|source| WaypointFileError::Waypoints {
                 path: shown.clone(),
                 source,
-            }
-        })
+            })
     };
     if cybercar_sim::geo::is_geojson(path, &text) {
         let geo =
@@ -136,7 +151,7 @@ pub fn read_route(
                 source,
             })?;
         return Ok(Route {
-            poses: pose(&geo.waypoints)?,
+            waypoints: posable(geo.waypoints.clone())?,
             geo: Some(geo),
         });
     }
@@ -160,17 +175,21 @@ pub fn read_route(
             message: one_line(e.to_string()),
         })?
     };
-    let points: Vec<cybercar_core::planner::Waypoint> = file
+    let points: Vec<Waypoint> = file
         .waypoints
         .into_iter()
-        .map(|w| cybercar_core::planner::Waypoint {
+        .map(|w| Waypoint {
             x: w.x,
             y: w.y,
             theta: w.theta,
+            stop: w.stop,
+            dwell_s: w.dwell_s,
+            name: w.name,
+            speed_max: w.speed_max,
         })
         .collect();
     Ok(Route {
-        poses: pose(&points)?,
+        waypoints: posable(points)?,
         geo: None,
     })
 }

@@ -2,7 +2,8 @@
 
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::planner::{plan as plan_core, Objective, PlannerConfig};
+use cybercar_core::planner::route::plan_route;
+use cybercar_core::planner::{Objective, PlannerConfig, Waypoint};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory as CoreTrajectory};
 use cybercar_core::{PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
 use numpy::{IntoPyArray, PyReadonlyArray2};
@@ -15,7 +16,7 @@ use crate::errors::{detached, guarded, Failure};
 use cybercar_sim::geo::{GeoOrigin, GeoRoute};
 
 /// The planner options, by the field names of the Rust `PlannerConfig` (and the same defaults).
-const OPTIONS: [&str; 13] = [
+const OPTIONS: [&str; 15] = [
     "awx_nominal",
     "aw_segment_max",
     "aw_total_target",
@@ -29,6 +30,8 @@ const OPTIONS: [&str; 13] = [
     "speed_max",
     "jerk_max",
     "steering_max",
+    "start_speed",
+    "start_accel",
 ];
 
 /// Most samples `Trajectory.sample` returns (12 arrays of this length), to refuse a dt that
@@ -50,6 +53,8 @@ fn config_to_dict<'py>(py: Python<'py>, c: &PlannerConfig) -> PyResult<Bound<'py
     d.set_item("speed_max", c.speed_max)?;
     d.set_item("jerk_max", c.jerk_max)?;
     d.set_item("steering_max", c.steering_max)?;
+    d.set_item("start_speed", c.start_speed)?;
+    d.set_item("start_accel", c.start_accel)?;
     Ok(d)
 }
 
@@ -82,6 +87,8 @@ fn config_from_options(
             "speed_max" => c.speed_max = number()?,
             "jerk_max" => c.jerk_max = number()?,
             "steering_max" => c.steering_max = number()?,
+            "start_speed" => c.start_speed = number()?,
+            "start_accel" => c.start_accel = number()?,
             "objective" => {
                 let name: String = value.extract().map_err(|_| {
                     Failure::Plan("planner option objective must be a string".into()).into_pyerr(py)
@@ -110,21 +117,11 @@ fn config_from_options(
     Ok(c)
 }
 
-/// Waypoints from a sequence of mappings with `x`, `y` and optionally `theta` (other keys
-/// ignored, as in the CLI's files) or anything numpy reads as an (n, 3) or (n, 2) float array;
-/// a heading left out (or `None`) is the planner's to choose
-/// (`cybercar_core::planner::headings`).
-fn waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Pose<f64>>> {
-    let free = free_waypoints_from(py, obj)?;
-    cybercar_core::planner::pose_waypoints(&free)
-        .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))
-}
-
-fn free_waypoints_from(
-    py: Python<'_>,
-    obj: &Bound<'_, PyAny>,
-) -> PyResult<Vec<cybercar_core::planner::Waypoint>> {
-    use cybercar_core::planner::Waypoint;
+/// Waypoints from a sequence of mappings with `x`, `y` and optionally `theta`, `stop`,
+/// `dwell_s`, `name` and `speed_max` (other keys ignored, as in the CLI's files) or anything
+/// numpy reads as an (n, 3) or (n, 2) float array; a heading left out (or `None`) is the
+/// planner's to choose (`cybercar_core::planner::headings`).
+fn free_waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Waypoint>> {
     let bad = |msg: String| Failure::Plan(msg).into_pyerr(py);
     let is_mapping_list = obj
         .cast::<PySequence>()
@@ -147,17 +144,35 @@ fn free_waypoints_from(
                 v.extract::<f64>()
                     .map_err(|_| bad(format!("waypoint {i}: `{k}` must be a number")))
             };
-            let theta =
-                match map.get_item("theta") {
-                    Ok(v) if !v.is_none() => Some(v.extract::<f64>().map_err(|_| {
-                        bad(format!("waypoint {i}: `theta` must be a number or None"))
-                    })?),
-                    _ => None,
-                };
+            let optional = |k: &str| -> PyResult<Option<f64>> {
+                match map.get_item(k) {
+                    Ok(v) if !v.is_none() => Ok(Some(v.extract::<f64>().map_err(|_| {
+                        bad(format!("waypoint {i}: `{k}` must be a number or None"))
+                    })?)),
+                    _ => Ok(None),
+                }
+            };
+            let stop = match map.get_item("stop") {
+                Ok(v) if !v.is_none() => v
+                    .extract::<bool>()
+                    .map_err(|_| bad(format!("waypoint {i}: `stop` must be a bool")))?,
+                _ => false,
+            };
+            let name = match map.get_item("name") {
+                Ok(v) if !v.is_none() => Some(
+                    v.extract::<String>()
+                        .map_err(|_| bad(format!("waypoint {i}: `name` must be a string")))?,
+                ),
+                _ => None,
+            };
             out.push(Waypoint {
                 x: get("x")?,
                 y: get("y")?,
-                theta,
+                theta: optional("theta")?,
+                stop,
+                dwell_s: optional("dwell_s")?.unwrap_or(0.0),
+                name,
+                speed_max: optional("speed_max")?,
             });
         }
         return Ok(out);
@@ -195,9 +210,8 @@ fn free_waypoints_from(
         .rows()
         .into_iter()
         .map(|r| Waypoint {
-            x: r[0],
-            y: r[1],
             theta: r.get(2).copied(),
+            ..Waypoint::at(r[0], r[1])
         })
         .collect())
 }
@@ -271,13 +285,16 @@ fn geo_route_from(
 /// `cybercar plan` does.
 ///
 /// `waypoints`: a list of dicts with `x`, `y` (m) and `theta` (rad; left out or `None`: the
-/// planner chooses it, `Trajectory.waypoints` reports it), or an (n, 3) or (n, 2) array; or a
-/// GeoJSON route (docs/routes.md): a path to a `.geojson` file (or any JSON file of a Feature or
-/// FeatureCollection), or such a dict, planned in its east-north-up frame (x east, y north, m)
-/// from `origin` = `(lat, lon)` in degrees (WGS84; default the route's first position).
-/// `options`: the fields of the Rust `PlannerConfig` (`awx_nominal`, `aw_segment_max`,
-/// `aw_total_target`, `time_growth`, `accel_peak_max`, `lateral_design`, `speed_decrease`,
-/// `max_iterations`, `wheelbase`), defaults as there (see `planner_defaults()`).
+/// planner chooses it, `Trajectory.waypoints` reports it), and optionally `stop` (bool),
+/// `dwell_s` (s), `name` (str) and `speed_max` (m/s, to the next waypoint); or an (n, 3) or
+/// (n, 2) array; or a GeoJSON route (docs/routes.md): a path to a `.geojson` file (or any JSON
+/// file of a Feature or FeatureCollection), or such a dict, planned in its east-north-up frame
+/// (x east, y north, m) from `origin` = `(lat, lon)` in degrees (WGS84; default the route's
+/// first position), its stop Points stops. `options`: the fields of the Rust `PlannerConfig`
+/// (`awx_nominal`, `aw_segment_max`, `aw_total_target`, `time_growth`, `accel_peak_max`,
+/// `lateral_design`, `speed_decrease`, `max_iterations`, `wheelbase`, `objective`, `speed_max`,
+/// `jerk_max`, `steering_max`, `start_speed`, `start_accel`), defaults as there (see
+/// `planner_defaults()`).
 /// Raises `PlanError` (a `ValueError`) when the waypoints or options cannot give a trajectory.
 #[pyfunction]
 #[pyo3(signature = (waypoints, *, origin = None, **options))]
@@ -293,23 +310,25 @@ pub fn plan(
         .transpose()
         .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?;
     let geo = geo_route_from(py, waypoints, origin)?;
-    let points = match &geo {
-        Some(route) => cybercar_core::planner::pose_waypoints(&route.waypoints)
-            .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?,
+    let route = match &geo {
+        Some(g) => g.waypoints.clone(),
         None if origin.is_some() => {
             return Err(Failure::Plan(
                 "origin applies to GeoJSON routes only; these waypoints are in metres".into(),
             )
             .into_pyerr(py))
         }
-        None => waypoints_from(py, waypoints)?,
+        None => free_waypoints_from(py, waypoints)?,
     };
+    let points = cybercar_core::planner::pose_waypoints(&route)
+        .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?;
     let traj = detached(py, || {
-        plan_core(&points, &config).map_err(|e| Failure::Plan(e.to_string()))
+        plan_route(&route, &config).map_err(|e| Failure::Plan(e.to_string()))
     })?;
     Ok(Trajectory {
         inner: traj,
         waypoints: points.iter().map(|p| [p.x, p.y, p.theta]).collect(),
+        route,
         config,
         geo,
     })
@@ -518,6 +537,8 @@ impl PathPoint {
 pub struct Trajectory {
     inner: CoreTrajectory<f64>,
     waypoints: Vec<[f64; 3]>,
+    /// The waypoints as given (stops and zones).
+    route: Vec<Waypoint>,
     config: PlannerConfig,
     /// The geographic route planned on (`None` for metric waypoints).
     geo: Option<GeoRoute>,
@@ -590,13 +611,50 @@ impl Trajectory {
             .map(|g| (g.origin.lat_deg, g.origin.lon_deg))
     }
 
+    /// The legs between rests, one dict each: `from`, `to` (waypoint indices), `t_start_s`,
+    /// `t_end_s` (s). One leg for a route without stops.
+    #[getter]
+    fn legs<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .legs()
+            .iter()
+            .map(|l| {
+                let d = PyDict::new(py);
+                d.set_item("from", l.from)?;
+                d.set_item("to", l.to)?;
+                d.set_item("t_start_s", l.t_start_s)?;
+                d.set_item("t_end_s", l.t_end_s)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// The stops, one dict each: `waypoint` (index), `name` (str or None), `arrive_s`,
+    /// `depart_s` (s).
+    #[getter]
+    fn stops<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .stops()
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("waypoint", s.waypoint)?;
+                d.set_item("name", s.name.clone())?;
+                d.set_item("arrive_s", s.arrive_s)?;
+                d.set_item("depart_s", s.depart_s)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
     /// The planner options this trajectory was planned with.
     #[getter]
     fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         config_to_dict(py, &self.config)
     }
 
-    /// The reference at time `t` (s); at rest at the first or last pose outside [0, t_fin].
+    /// The reference at time `t` (s); outside [0, t_fin] at the first pose (at rest, or in a
+    /// moving start's state) or at rest at the last; at rest at a stop during its dwell.
     fn at(&self, py: Python<'_>, t: f64) -> PyResult<RefSample> {
         if !t.is_finite() {
             return Err(Failure::Plan(format!("t must be finite, got {t}")).into_pyerr(py));
@@ -714,16 +772,35 @@ impl Trajectory {
         let plan_fn = py.import("cybercar._cybercar")?.getattr("plan")?;
         let partial = py.import("functools")?.getattr("partial")?;
         let options = config_to_dict(py, &self.config)?;
-        let arg = match &self.geo {
-            Some(g) => {
-                options.set_item("origin", (g.origin.lat_deg, g.origin.lon_deg))?;
-                py.import("json")?
-                    .call_method1("loads", (g.to_geojson(),))?
-            }
-            None => rows_to_array(py, &self.waypoints)?,
-        };
+        if let Some(g) = &self.geo {
+            // The GeoJSON carries the route and its stops; the origin rides with the options.
+            options.set_item("origin", (g.origin.lat_deg, g.origin.lon_deg))?;
+            let arg = py.import("json")?.call_method1("loads", (g.to_geojson(),))?;
+            let remake = partial.call((plan_fn,), Some(&options))?;
+            return Ok((remake, (arg,)));
+        }
         let remake = partial.call((plan_fn,), Some(&options))?;
-        Ok((remake, (arg,)))
+        let plain = self
+            .route
+            .iter()
+            .all(|w| !w.stop && w.speed_max.is_none() && w.name.is_none());
+        if plain {
+            return Ok((remake, (rows_to_array(py, &self.waypoints)?,)));
+        }
+        // Stops and zones travel as dicts, each with its posed heading.
+        let list = pyo3::types::PyList::empty(py);
+        for (w, p) in self.route.iter().zip(&self.waypoints) {
+            let d = PyDict::new(py);
+            d.set_item("x", p[0])?;
+            d.set_item("y", p[1])?;
+            d.set_item("theta", p[2])?;
+            d.set_item("stop", w.stop)?;
+            d.set_item("dwell_s", w.dwell_s)?;
+            d.set_item("name", w.name.clone())?;
+            d.set_item("speed_max", w.speed_max)?;
+            list.append(d)?;
+        }
+        Ok((remake, (list.into_any(),)))
     }
 
     fn __repr__(&self) -> String {

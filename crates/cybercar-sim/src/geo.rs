@@ -115,7 +115,8 @@ pub struct GeoStop {
 pub struct GeoRoute {
     /// The frame's origin.
     pub origin: GeoOrigin,
-    /// The route's vertices in order, x east m, y north m; headings left to the planner.
+    /// The route's vertices in order, x east m, y north m; headings left to the planner; the
+    /// stops marked on theirs (`stop`, `dwell_s`, `name`).
     pub waypoints: Vec<Waypoint>,
     /// The vertices as given, `[longitude, latitude]` deg (for logging the route back on a map).
     pub positions: Vec<[f64; 2]>,
@@ -376,12 +377,16 @@ pub fn parse(text: &str, origin: Option<GeoOrigin>) -> Result<GeoRoute, GeoError
             w[0].waypoint
         )));
     }
+    let mut waypoints: Vec<Waypoint> = metric.iter().map(|&[x, y]| Waypoint::at(x, y)).collect();
+    for s in &placed {
+        let w = &mut waypoints[s.waypoint];
+        w.stop = true;
+        w.dwell_s = s.dwell_s;
+        w.name.clone_from(&s.name);
+    }
     Ok(GeoRoute {
         origin,
-        waypoints: metric
-            .iter()
-            .map(|&[x, y]| Waypoint { x, y, theta: None })
-            .collect(),
+        waypoints,
         positions,
         stops: placed,
     })

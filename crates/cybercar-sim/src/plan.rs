@@ -1,7 +1,8 @@
 //! The planned trajectory of a scenario (car and cascade): the adapter to the core planner.
 
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::planner::route::plan_route;
+use cybercar_core::planner::{PlannerConfig, Waypoint};
 use cybercar_core::trajectory::Trajectory;
 use cybercar_core::{Pose, RefSample};
 
@@ -22,8 +23,9 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Plans the scenario's path with the core planner (default comfort settings unless the
-    /// `[path]` table sets the objective, aw_total_target, speed_max or jerk_max; the car's
+    /// Plans the scenario's path with the core planner's route planner (stops and speed zones
+    /// of inline-table waypoints; default comfort settings unless the `[path]` table sets the
+    /// objective, aw_total_target, speed_max, jerk_max, start_speed or start_accel; the car's
     /// wheelbase for the reference steering angle; the cascade uses the default wheelbase as its
     /// virtual one). `None` for AGV scenarios driven by Soysal's references.
     pub fn for_scenario(sc: &Scenario) -> Result<Option<Plan>, SimError> {
@@ -31,21 +33,22 @@ impl Plan {
             return Ok(None);
         };
         let geo = spec.geo_route()?;
-        let poses: Vec<Pose<f64>> = match (&geo, &spec.waypoints) {
-            (Some(route), _) => cybercar_core::planner::pose_waypoints(&route.waypoints)?,
-            (None, Some(w)) => {
-                let free: Vec<cybercar_core::planner::Waypoint> =
-                    w.iter().map(|&p| p.into()).collect();
-                cybercar_core::planner::pose_waypoints(&free)?
-            }
-            (None, None) => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?,
+        let route: Vec<Waypoint> = match (&geo, &spec.waypoints) {
+            (Some(g), _) => g.waypoints.clone(),
+            (None, Some(w)) => w.iter().map(Waypoint::from).collect(),
+            (None, None) => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?
+                .into_iter()
+                .map(Waypoint::from)
+                .collect(),
         };
+        let poses: Vec<Pose<f64>> = cybercar_core::planner::pose_waypoints(&route)?;
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
         let cfg = spec.planner_config(PlannerConfig {
             wheelbase,
             ..PlannerConfig::default()
         })?;
-        let trajectory = plan(&poses, &cfg)?;
+        // A route without stops or zones is planned by `plan` itself, bit for bit.
+        let trajectory = plan_route(&route, &cfg)?;
         crate::ranges::check_plan(trajectory.length(), trajectory.duration())?;
         let polyline = trajectory
             .path()

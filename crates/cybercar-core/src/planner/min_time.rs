@@ -3,8 +3,8 @@
 //! # Problem
 //! Least t_fin over the speed along the (fixed) quintic path, subject to every segment's
 //! aw_k < `aw_segment_max`, the whole trip's aw <= `aw_total_target`, |dv/dt| and |k v^2| <=
-//! `accel_peak_max`, v <= `speed_max`, |jerk| <= `jerk_max`, v >= 0, at rest at both ends, C1
-//! speed.
+//! `accel_peak_max`, v <= `speed_max` (and each segment's speed zone), |jerk| <= `jerk_max`,
+//! v >= 0, at rest at both ends (or from a moving start: [`moving_start`]), C1 speed.
 //!
 //! # Method
 //! 1. **Grid.** b = v^2 at nodes on an arc-length grid (~[`GRID_STEP_M`] apart, or the path's
@@ -110,13 +110,16 @@ struct Grid {
 }
 
 impl Grid {
-    fn new<S: Real>(path: &Path<S>, step: f64, peak: f64, speed_max: f64) -> Grid {
+    /// `caps[k]`: segment k's top speed, m/s (a waypoint's node takes the lower of its two).
+    fn new<S: Real>(path: &Path<S>, step: f64, peak: f64, caps: &[f64]) -> Grid {
         let mut iv = Vec::new();
         let mut seg = Vec::with_capacity(path.segments().len() + 1);
         // |k| at nodes and interval midpoints, for the bounds.
         let mut node_k = vec![0.0f64];
+        let mut node_v2 = vec![f64::INFINITY];
         let mut mid_k = Vec::new();
-        for ps in path.segments() {
+        for (ps, &cap) in path.segments().iter().zip(caps) {
+            let vmax2 = cap * cap;
             let c = &ps.curve;
             let len = c.length().to_f64();
             let n = libm::ceil(len / step).max(MIN_INTERVALS as f64) as usize;
@@ -129,6 +132,7 @@ impl Grid {
             let mut k_lo = k_at(0.0);
             let last = node_k.len() - 1;
             node_k[last] = node_k[last].max(k_lo);
+            node_v2[last] = node_v2[last].min(vmax2);
             for i in 0..n {
                 let km = k_at((i as f64 + 0.5) * ds);
                 let k_hi = k_at((i + 1) as f64 * ds);
@@ -138,11 +142,11 @@ impl Grid {
                 });
                 mid_k.push(km);
                 node_k.push(k_hi);
+                node_v2.push(vmax2);
                 k_lo = k_hi;
             }
         }
         seg.push(iv.len());
-        let vmax2 = speed_max * speed_max;
         let nodes = iv.len() + 1;
         let ub = (0..nodes)
             .map(|j| {
@@ -154,7 +158,7 @@ impl Grid {
                     k = k.max(mid_k[j]);
                 }
                 let lat = if k > 0.0 { peak / k } else { f64::INFINITY };
-                lat.min(vmax2)
+                lat.min(node_v2[j])
             })
             .collect();
         let rate = iv.iter().map(|i| 2.0 * peak * i.ds).collect();
@@ -165,12 +169,13 @@ impl Grid {
         self.iv.len() + 1
     }
 
-    /// The largest b the peak bounds allow: forward and backward passes from rest, at
-    /// `fraction` of the bounds.
-    fn peaks_only(&self, fraction: f64) -> Vec<f64> {
+    /// The largest b the peak bounds allow: forward and backward passes from `b0` (m^2/s^2; 0:
+    /// at rest) at the first node, at `fraction` of the bounds. The backward pass may lower the
+    /// first node below `b0` (no room to slow down in time): the caller checks.
+    fn peaks_only(&self, fraction: f64, b0: f64) -> Vec<f64> {
         let n = self.nodes();
         let mut b: Vec<f64> = self.ub.iter().map(|&u| fraction * u).collect();
-        b[0] = 0.0;
+        b[0] = b0;
         b[n - 1] = 0.0;
         for i in 0..n - 1 {
             b[i + 1] = b[i + 1].min(b[i] + fraction * self.rate[i]);
@@ -629,8 +634,9 @@ fn cholesky_solve(a: &mut [f64], r: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// The optimised b on the grid (step 2 of the module docs).
-fn optimise(grid: &Grid, config: &PlannerConfig) -> Vec<f64> {
+/// The optimised b on the grid (step 2 of the module docs), from `b0` (m^2/s^2) at the first
+/// node.
+fn optimise(grid: &Grid, config: &PlannerConfig, b0: f64) -> Vec<f64> {
     let c_seg = square(RMS_AIM * config.aw_segment_max / K_XY);
     let c_total = config
         .has_total_target()
@@ -642,7 +648,7 @@ fn optimise(grid: &Grid, config: &PlannerConfig) -> Vec<f64> {
     };
     // A strictly feasible start: half the peaks-only speed, scaled until every r.m.s. value is
     // below half its limit (aw scales with b).
-    let mut b = grid.peaks_only(0.5);
+    let mut b = grid.peaks_only(0.5, 0.0);
     if let Some(s) = problem.sums(&b) {
         let mut worst: f64 = 0.0;
         let (mut tt, mut tq) = (0.0, 0.0);
@@ -657,6 +663,22 @@ fn optimise(grid: &Grid, config: &PlannerConfig) -> Vec<f64> {
         let beta = (0.5 / worst).min(1.0);
         for v in b.iter_mut() {
             *v *= beta;
+        }
+    }
+    if b0 > 0.0 {
+        // A moving start: the first node is fixed at b0, and the start slows from it at a
+        // quarter of the r.m.s. budget's level (a fifth of the peak at most), strictly inside
+        // every bound the ramp meets (the speed bound and the rate bound), then follows the
+        // scaled start above.
+        let a_ramp = (0.25 * libm::sqrt(c_seg)).min(0.2 * config.accel_peak_max);
+        let mut ramp = b0;
+        b[0] = b0;
+        for i in 1..b.len() - 1 {
+            ramp -= 2.0 * a_ramp * grid.iv[i - 1].ds;
+            if ramp <= b[i] {
+                break;
+            }
+            b[i] = ramp.min(0.99 * grid.ub[i]);
         }
     }
     let mut ws = Workspace::default();
@@ -692,13 +714,14 @@ struct Fitted {
     knots: [f64; MAX_PIECES + 1],
 }
 
-/// Fits every segment's grid motion into [`MAX_PIECES`] pieces (step 3 of the module docs).
-fn fit(grid: &Grid, b: &[f64], lengths: &[f64]) -> Vec<Fitted> {
+/// Fits every segment's grid motion into [`MAX_PIECES`] pieces (step 3 of the module docs),
+/// from speed `v_start` (m/s) and first knot `a_start` (m/s^2).
+fn fit(grid: &Grid, b: &[f64], lengths: &[f64], v_start: f64, a_start: f64) -> Vec<Fitted> {
     let n = lengths.len();
     let np = MAX_PIECES;
     let mut out = Vec::with_capacity(n);
-    let mut v0 = 0.0f64;
-    let mut a0 = 0.0f64;
+    let mut v0 = v_start;
+    let mut a0 = a_start;
     for k in 0..n {
         let (i0, i1) = (grid.seg[k], grid.seg[k + 1]);
         // Node times and speeds within the segment (constant acceleration per interval).
@@ -785,12 +808,14 @@ fn fit(grid: &Grid, b: &[f64], lengths: &[f64]) -> Vec<Fitted> {
 /// One built segment: its profile and comfort integrals.
 type Planned<S> = (SpeedProfile<S>, ComfortIntegrals<S>);
 
-/// Builds the segments from the fitted knots slowed uniformly by `sigma` (>= 1).
+/// Builds the segments from the fitted knots slowed uniformly by `sigma` (>= 1; 1 for a moving
+/// start, which starts at `v_start` m/s).
 fn build<S: Real>(
     path: &Path<S>,
     bounds: &[PanelBounds],
     fitted: &[Fitted],
     sigma: f64,
+    v_start: f64,
 ) -> Result<Vec<Planned<S>>, PlanError> {
     let mut out = Vec::with_capacity(fitted.len());
     let mut v0 = S::zero();
@@ -799,7 +824,7 @@ fn build<S: Real>(
         for (o, a) in knots.iter_mut().zip(&fk.knots) {
             *o = S::from_f64(a / (sigma * sigma));
         }
-        let start = if k == 0 { S::zero() } else { v0 };
+        let start = if k == 0 { S::from_f64(v_start) } else { v0 };
         let profile = SpeedProfile::from_knots(start, S::from_f64(fk.duration * sigma), &knots)
             .map_err(|_| PlanError::Uncomfortable { segment: k })?;
         v0 = profile.end_speed();
@@ -813,6 +838,7 @@ fn build<S: Real>(
 /// broken), and the option behind the largest factor: see step 4 of the module docs.
 fn slowing<S: Real>(
     plans: &[Planned<S>],
+    caps: &[f64],
     config: &PlannerConfig,
     rms: bool,
 ) -> (f64, &'static str) {
@@ -831,7 +857,7 @@ fn slowing<S: Real>(
         }
     };
     let mut total = ComfortIntegrals::<S>::default();
-    for (p, i) in plans {
+    for ((p, i), &cap) in plans.iter().zip(caps) {
         total = total.then(*i);
         let c = i.comfort();
         if rms {
@@ -848,11 +874,8 @@ fn slowing<S: Real>(
             libm::sqrt(c.peak_lat.to_f64() / (keep * config.accel_peak_max)),
             "accel_peak_max",
         );
-        if config.speed_max.is_finite() {
-            raise(
-                p.max_speed().to_f64() / (keep * config.speed_max),
-                "speed_max",
-            );
+        if cap.is_finite() {
+            raise(p.max_speed().to_f64() / (keep * cap), "speed_max");
         }
         if config.jerk_max.is_finite() {
             raise(
@@ -873,14 +896,20 @@ fn slowing<S: Real>(
 }
 
 /// The first option that alone forces a trip of `length` m (from rest to rest) longer than
-/// `bound` s: the shortest such trip under a top speed V takes L / V; under |jerk| <= J,
+/// `bound` s: the shortest such trip under top speeds V_k takes sum L_k / V_k (`speed_time`); under |jerk| <= J,
 /// (32 L / J)^(1/3) (bang-bang jerk); under |dv/dt| <= A, 2 sqrt(L / A); under an overall aw (its
 /// whole-trip value is at most the largest segment's), sqrt(1.4 sqrt(12) L / aw) (the cubic
 /// s(t), whose integral of a^2 is the least, 12 L^2 / T^3).
-fn too_slow(length: f64, bound: f64, config: &PlannerConfig, rms: bool) -> Option<&'static str> {
+fn too_slow(
+    length: f64,
+    speed_time: f64,
+    bound: f64,
+    config: &PlannerConfig,
+    rms: bool,
+) -> Option<&'static str> {
     let rms_time = |aw: f64| libm::sqrt(K_XY * libm::sqrt(12.0) * length / aw);
     let checks = [
-        ("speed_max", length / config.speed_max),
+        ("speed_max", speed_time),
         ("jerk_max", libm::cbrt(32.0 * length / config.jerk_max)),
         (
             "accel_peak_max",
@@ -906,10 +935,74 @@ fn too_slow(length: f64, bound: f64, config: &PlannerConfig, rms: bool) -> Optio
     checks.into_iter().find(|&(_, t)| t > bound).map(|(f, _)| f)
 }
 
+/// Steps 1-4 of the module docs from a moving start: b_0 = `start_speed`^2 fixed on the grid and
+/// `start_accel` the fit's first knot. A uniform slowing would change the start speed, so where
+/// the recheck finds a bound broken the grid is solved again with every bound tightened by the
+/// slowing factor it asked for (speed caps / sigma, peaks and r.m.s. limits / sigma^2), at most
+/// four times. Errors: the start speed above the first node's lateral or zone bound, or no room
+/// to slow down from it within the peak bound (`start_speed`); a bound still broken after the
+/// re-solves (naming it).
+fn moving_start<S: Real>(
+    path: &Path<S>,
+    bounds: &[PanelBounds],
+    caps: &[f64],
+    config: &PlannerConfig,
+    rms: bool,
+    step: f64,
+    lengths: &[f64],
+) -> Result<Vec<Planned<S>>, PlanError> {
+    let (v0, a0) = (config.start_speed, config.start_accel);
+    let b0 = v0 * v0;
+    let start_error = PlanError::InvalidConfig {
+        field: "start_speed",
+    };
+    let mut tight = 1.0f64;
+    let mut last = "accel_peak_max";
+    for _ in 0..5 {
+        let t2 = tight * tight;
+        let tight_caps: Vec<f64> = caps.iter().map(|c| c / tight).collect();
+        let grid = Grid::new(
+            path,
+            step,
+            PEAK_AIM * config.accel_peak_max / t2,
+            &tight_caps,
+        );
+        if !(b0 < grid.ub[0]) {
+            return Err(start_error);
+        }
+        let reachable = grid.peaks_only(1.0, b0);
+        if reachable[0] < b0 {
+            return Err(start_error);
+        }
+        let b = if rms {
+            let tightened = PlannerConfig {
+                aw_segment_max: config.aw_segment_max / t2,
+                aw_total_target: config.aw_total_target / t2,
+                accel_peak_max: config.accel_peak_max / t2,
+                ..*config
+            };
+            optimise(&grid, &tightened, b0)
+        } else {
+            reachable
+        };
+        let fitted = fit(&grid, &b, lengths, v0, a0);
+        let plans = build(path, bounds, &fitted, 1.0, v0)?;
+        let (need, field) = slowing(&plans, caps, config, rms);
+        if need <= 1.0 {
+            return Ok(plans);
+        }
+        last = field;
+        tight *= need * (1.0 + 1e-3);
+    }
+    Err(PlanError::InvalidConfig { field: last })
+}
+
 /// Plans `path` for the min-time (`rms` true) or the peaks-only objective.
+/// `caps[k]`: segment k's top speed, m/s (`f64::INFINITY`: none).
 pub(super) fn plan<S: Real>(
     path: Path<S>,
     bounds: &[PanelBounds],
+    caps: &[f64],
     config: &PlannerConfig,
     rms: bool,
 ) -> Result<Trajectory<S>, PlanError> {
@@ -921,24 +1014,16 @@ pub(super) fn plan<S: Real>(
     let total_length: f64 = lengths.iter().sum();
     let bound = super::duration_bound(&lengths, config);
     // Before any grid: each bound alone already needs a trip longer than the planner allows?
-    if let Some(field) = too_slow(total_length, bound, config, rms) {
+    // Summed segment by segment only under zones: one cap gives the single division, bit for bit.
+    let speed_time = if caps.iter().all(|&c| c == config.speed_max) {
+        total_length / config.speed_max
+    } else {
+        lengths.iter().zip(caps).map(|(l, c)| l / c).sum()
+    };
+    if let Some(field) = too_slow(total_length, speed_time, bound, config, rms) {
         return Err(PlanError::InvalidConfig { field });
     }
     let step = GRID_STEP_M.max(total_length / MAX_GRID_INTERVALS as f64);
-    let grid = Grid::new(
-        &path,
-        step,
-        PEAK_AIM * config.accel_peak_max,
-        config.speed_max,
-    );
-    let b = if rms {
-        optimise(&grid, config)
-    } else {
-        grid.peaks_only(1.0)
-    };
-    let fitted = fit(&grid, &b, &lengths);
-    let mut sigma = 1.0;
-    let mut plans = build(&path, bounds, &fitted, sigma)?;
     // The option the trip's length is blamed on if it exceeds the bound.
     let mut binding = if rms && config.has_total_target() {
         "aw_total_target"
@@ -947,20 +1032,34 @@ pub(super) fn plan<S: Real>(
     } else {
         "accel_peak_max"
     };
-    for _ in 0..4 {
-        let (need, field) = slowing(&plans, config, rms);
-        if need <= 1.0 {
-            break;
+    let plans = if config.moving_start() {
+        moving_start(&path, bounds, caps, config, rms, step, &lengths)?
+    } else {
+        let grid = Grid::new(&path, step, PEAK_AIM * config.accel_peak_max, caps);
+        let b = if rms {
+            optimise(&grid, config, 0.0)
+        } else {
+            grid.peaks_only(1.0, 0.0)
+        };
+        let fitted = fit(&grid, &b, &lengths, 0.0, 0.0);
+        let mut sigma = 1.0;
+        let mut plans = build(&path, bounds, &fitted, sigma, 0.0)?;
+        for _ in 0..4 {
+            let (need, field) = slowing(&plans, caps, config, rms);
+            if need <= 1.0 {
+                break;
+            }
+            binding = field;
+            sigma *= need * (1.0 + 1e-9);
+            plans = build(&path, bounds, &fitted, sigma, 0.0)?;
         }
-        binding = field;
-        sigma *= need * (1.0 + 1e-9);
-        plans = build(&path, bounds, &fitted, sigma)?;
-    }
+        plans
+    };
     let mut segments = Vec::with_capacity(plans.len());
     let mut total = ComfortIntegrals::default();
     let mut t = S::zero();
     let mut speeds = Vec::with_capacity(plans.len() + 1);
-    speeds.push(S::zero());
+    speeds.push(S::from_f64(config.start_speed));
     for (k, (profile, integrals)) in plans.into_iter().enumerate() {
         if profile.min_speed() < S::from_f64(-1e-9) {
             return Err(PlanError::Uncomfortable { segment: k });

@@ -39,7 +39,7 @@ fn the_campus_route_reads_into_metres_with_its_two_stops() {
     // 0.02 m covers the rounding.
     let made = [(60.0, 0.0), (140.0, 20.0), (130.0, 200.0), (30.0, 212.0)];
     for (k, (x, y)) in [1, 3, 8, 10].into_iter().zip(made) {
-        let w = r.waypoints[k];
+        let w = &r.waypoints[k];
         assert!(
             (w.x - x).abs() < 0.02 && (w.y - y).abs() < 0.02,
             "vertex {k}: ({}, {}) for ({x}, {y})",
