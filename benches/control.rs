@@ -30,6 +30,7 @@ fn tracking_input<S: Real>() -> TrackingInput<S> {
             accel_long: c(0.1),
             accel_lat: c(0.144),
             w_dot: c(0.01),
+            gear: cybercar::Gear::Forward,
         },
         pose: pose(19.97, 7.53, 0.31),
         speed: c(1.19),

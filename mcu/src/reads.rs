@@ -14,7 +14,7 @@ use crate::wire::Wire;
 use cybercar_core::control::{
     CarInput, Law, Measured, ReadsControlPoint, ReadsFootPoint, ReadsGoal,
 };
-use cybercar_core::{ControlSample, PathPoint, Pose};
+use cybercar_core::{ControlSample, Gear, PathPoint, Pose};
 
 /// A `repr(C)` struct whose fields all have the wire type `W`, with its field names (in order) as
 /// `FIELDS` and a constructor from a value per field name.
@@ -106,6 +106,13 @@ fn control_sample<S: Wire>(w: [S::W; 11]) -> ControlSample<S> {
         accel_long,
         accel_lat,
         w_dot,
+        // The wire carries the signed speed: a negative one is reverse (a reverse leg's sample
+        // at rest reads as forward here; a reversing firmware sends its gear apart).
+        gear: if v < S::zero() {
+            Gear::Reverse
+        } else {
+            Gear::Forward
+        },
     }
 }
 

@@ -11,11 +11,11 @@
 //! module's `fields.rs`; the encoder, the decoder and the Rust-source writer all walk that
 //! declaration, and the generated source names every field as the list below does.
 //!
-//! # Blob layout (version 1, every number little-endian)
+//! # Blob layout (version 2, every number little-endian)
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 4 | magic `b"CCTJ"` |
-//! | 4 | 2 | version, u16 (1) |
+//! | 4 | 2 | version, u16 (2) |
 //! | 6 | 1 | scalar tag: 1 = f32, 2 = f64 ([`BlobScalar::TAG`]) |
 //! | 7 | 1 | reserved, 0 |
 //! | 8 | 4 | segment count n, u32 |
@@ -31,7 +31,8 @@
 //! 1/m) and its plan (`t_start`, `length`, `nominal_time`; `lengthened`, u32; `piece_count`,
 //! u32; p `pieces` of 4 numbers `a0`..`a3`, zero past the count; `piece_duration`,
 //! `inv_piece_duration`; p + 1 `knot_accel` and p + 1 `knot_speed`; the 5 comfort numbers `awx`,
-//! `awy`, `aw`, `peak_long`, `peak_lat`); then the b bucket entries, u16 each.
+//! `awy`, `aw`, `peak_long`, `peak_lat`; `gear`, i32: +1 forward, -1 reverse); then the b bucket
+//! entries, u16 each.
 
 use core::fmt;
 
@@ -41,7 +42,7 @@ use crate::scalar::Real;
 /// The blob's first four bytes.
 pub const MAGIC: [u8; 4] = *b"CCTJ";
 /// The blob format version this core writes and reads.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 /// Bytes before the payload.
 pub const HEADER_BYTES: usize = 24;
 /// Bytes of the trailing CRC-32.
@@ -133,6 +134,13 @@ pub enum BlobError {
         /// The blob's piece stride.
         stride: usize,
     },
+    /// A segment's gear is neither +1 nor -1.
+    BadGear {
+        /// The segment.
+        segment: usize,
+        /// The value found.
+        found: i32,
+    },
     /// A time bucket names a segment past the last.
     BadBucket {
         /// The bucket.
@@ -197,6 +205,10 @@ impl fmt::Display for BlobError {
             } => write!(
                 f,
                 "trajectory blob segment {segment} has {count} profile pieces, must be 1 to {stride}"
+            ),
+            BlobError::BadGear { segment, found } => write!(
+                f,
+                "trajectory blob segment {segment} has gear {found}, must be +1 (forward) or -1 (reverse)"
             ),
             BlobError::BadBucket { bucket, segment } => write!(
                 f,

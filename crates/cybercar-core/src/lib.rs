@@ -29,5 +29,5 @@ pub mod scalar;
 pub mod trajectory;
 
 pub use angle::wrap_angle;
-pub use reference::{ControlSample, PathPoint, Pose, RefSample};
+pub use reference::{ControlSample, Gear, PathPoint, Pose, RefSample};
 pub use scalar::{Fix, Real};

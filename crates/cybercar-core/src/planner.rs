@@ -541,6 +541,7 @@ mod owned {
                 lengthened: lengthened[k],
                 profile,
                 comfort: integrals.comfort(),
+                gear: crate::reference::Gear::Forward,
             });
             t += profile.duration();
         }

@@ -12,10 +12,11 @@
 //! (`Trajectory::view`) and its queries delegate to it; so does the fixed-capacity
 //! [`crate::export::TrajectoryBuf`] that a binary blob decodes into without an allocator.
 
+use crate::angle::wrap_angle;
 use crate::comfort::Comfort;
-use crate::path::{ClosestPointTracker, PathSegment, QuinticSegment};
+use crate::path::{ClosestPointTracker, CurvePoint, PathSegment, QuinticSegment};
 use crate::profile::{Motion, SpeedProfile};
-use crate::reference::{ControlSample, Pose, RefSample};
+use crate::reference::{ControlSample, Gear, Pose, RefSample};
 use crate::scalar::Real;
 
 mod cursor;
@@ -52,6 +53,10 @@ pub struct SegmentPlan<S> {
     pub profile: SpeedProfile<S>,
     /// Comfort figures over the segment.
     pub comfort: Comfort<S>,
+    /// The direction the segment is driven in. The curve's tangent is always the direction of
+    /// travel; in [`Gear::Reverse`] the body heading is that tangent + pi and the speed is
+    /// negative (see [`TrajectoryRef::sample`]).
+    pub gear: Gear,
 }
 
 impl<S: Real> SegmentPlan<S> {
@@ -87,6 +92,7 @@ impl<S: Real> SegmentPlan<S> {
                 peak_long: c(self.comfort.peak_long),
                 peak_lat: c(self.comfort.peak_lat),
             },
+            gear: self.gear,
         }
     }
 }
@@ -253,6 +259,16 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// at rest outside the trajectory), with its curve and start arc length.
     #[inline]
     fn local(&self, k: usize, t: S) -> Option<(Motion<S>, &'a QuinticSegment<S>, S)> {
+        self.local_with_gear(k, t).map(|(m, c, s0, _)| (m, c, s0))
+    }
+
+    /// [`local`](Self::local) and the segment's gear.
+    #[inline]
+    fn local_with_gear(
+        &self,
+        k: usize,
+        t: S,
+    ) -> Option<(Motion<S>, &'a QuinticSegment<S>, S, Gear)> {
         let (plan, placed) = (self.plans.get(k)?, self.segments.get(k)?);
         // SpeedProfile::at, with the piece read by `get`: no bounds check (no panic path).
         let (j, tau) = plan.profile.piece_at(t - plan.t_start);
@@ -270,7 +286,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
             m.a = S::zero();
             m.jerk = S::zero();
         }
-        Some((m, curve, placed.s_start))
+        Some((m, curve, placed.s_start, plan.gear))
     }
 
     /// Arc length, speed, acceleration and jerk at time `t`, s (clamped: at rest before the
@@ -318,12 +334,18 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
     /// angle: what a control law reads.
     #[inline(always)]
     pub(crate) fn control_sample_segment(&self, k: usize, t: S) -> (ControlSample<S>, (S, S)) {
-        let Some((m, curve, s0)) = self.local(k, t) else {
+        let Some((m, curve, s0, gear)) = self.local_with_gear(k, t) else {
             return (ControlSample::default(), (S::zero(), S::one()));
         };
         let u = curve.u_at_arc_length_approx(m.s);
         let (p, heading) = curve.eval_with_heading(u);
         let k_ds = p.dcurvature_ds;
+        if gear.is_reverse() {
+            return (
+                reverse_sample(t, s0 + m.s, &m, &p),
+                (-heading.0, -heading.1),
+            );
+        }
         let sample = ControlSample {
             t,
             s: s0 + m.s,
@@ -335,6 +357,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
             accel_lat: p.curvature * m.v * m.v,
             // d/dt (v k(s)) = a k + v^2 dk/ds.
             w_dot: m.a * p.curvature + m.v * m.v * k_ds,
+            gear: Gear::Forward,
         };
         (sample, heading)
     }
@@ -363,6 +386,38 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
             *o = c.sample(t0 + S::from_index(i) * dt);
         }
         out.len()
+    }
+}
+
+/// The sample of a reverse segment at time `t` (s), arc length `s` (m, increasing along the
+/// travel), from the profile's motion `m` (its speed |v| >= 0) and the curve's point `p` (whose
+/// tangent heading and curvature are in the direction of travel).
+///
+/// The body points against the travel: theta = tangent + pi, v = -|v|. The heading turns at the
+/// rate the tangent does, w = d theta / dt = kappa_path |v| (the forward formula), so the body's
+/// signed curvature is kappa = w / v = -kappa_path. A bicycle whose reference point is its rear
+/// axle has theta_dot = v tan(phi) / l in either gear, so the steering angle that turns it at w
+/// while moving at v is phi = atan(l w / v) = atan(l kappa): the sample's curvature gives the
+/// reverse steering with the forward formula (phi = -atan(l kappa_path): to follow a left bend
+/// of the travel path backwards, the front wheels turn right). The lateral acceleration is
+/// v w = kappa v^2 and the longitudinal one is dv/dt = -d|v|/dt.
+#[inline]
+fn reverse_sample<S: Real>(t: S, s: S, m: &Motion<S>, p: &CurvePoint<S>) -> ControlSample<S> {
+    let w = m.v * p.curvature;
+    let v = -m.v;
+    let curvature = -p.curvature;
+    ControlSample {
+        t,
+        s,
+        pose: Pose::new(p.x, p.y, wrap_angle(p.theta + S::pi())),
+        v,
+        w,
+        curvature,
+        accel_long: -m.a,
+        accel_lat: curvature * v * v,
+        // d/dt (|v| kappa_path(s)) = a kappa_path + v^2 dkappa_path/ds, as forward.
+        w_dot: m.a * p.curvature + m.v * m.v * p.dcurvature_ds,
+        gear: Gear::Reverse,
     }
 }
 
@@ -454,6 +509,16 @@ mod owned {
         /// The same trajectory with another wheelbase, m.
         pub fn with_wheelbase(mut self, wheelbase: S) -> Self {
             self.wheelbase = wheelbase;
+            self
+        }
+
+        /// The same trajectory driven in `gear`, every segment: the path (whose tangent is the
+        /// direction of travel), the speed profile and the comfort figures are unchanged; in
+        /// [`Gear::Reverse`] the samples carry the body heading tangent + pi and v <= 0.
+        pub fn with_gear(mut self, gear: Gear) -> Self {
+            for s in &mut self.segments {
+                s.gear = gear;
+            }
             self
         }
 
@@ -701,6 +766,60 @@ mod tests {
         });
         assert_eq!(clamped.segment_at(1.0), v.t_starts().len() - 1);
         assert!(clamped.sample(1.0).pose.x.is_finite());
+    }
+
+    #[test]
+    fn a_reverse_trajectory_samples_the_body_heading_and_a_signed_speed() {
+        let fwd = plan(&crate::example::SOLEA_NUNES_2006, &PlannerConfig::default()).unwrap();
+        let rev = fwd.clone().with_gear(Gear::Reverse);
+        let pi = core::f64::consts::PI;
+        let mut cursor = rev.cursor();
+        for i in 0..1400 {
+            let t = 0.1 * f64::from(i);
+            let (f, r) = (fwd.sample(t), rev.sample(t));
+            assert_eq!(
+                r,
+                cursor.sample(t),
+                "the cursor samples like the random access"
+            );
+            assert_eq!(r.gear, Gear::Reverse);
+            assert_eq!((r.pose.x, r.pose.y, r.s), (f.pose.x, f.pose.y, f.s));
+            assert_eq!(r.pose.theta, wrap_angle(f.pose.theta + pi));
+            assert_eq!((r.v, r.w, r.w_dot), (-f.v, f.w, f.w_dot));
+            assert_eq!((r.curvature, r.accel_long), (-f.curvature, -f.accel_long));
+            assert_eq!((r.steering, r.accel_lat), (-f.steering, -f.accel_lat));
+            assert!(r.v <= 0.0);
+        }
+        // The reverse sample is the kinematics of a car driving backwards: the position moves
+        // at v along the body heading (v < 0: against it), the heading turns at w. Central
+        // differences over 2 ms; 1e-5 bounds their truncation error at these accelerations
+        // (|d3x/dt3| <~ 0.05 m/s^3 gives h^2/6 * 0.05 ~ 1e-8) plus the arc-length table's
+        // position error (a few um over 2 ms: ~1e-3 m/s worst case, so the speed is compared
+        // to 2e-3).
+        let h = 1e-3;
+        for i in 1..138 {
+            let t = f64::from(i) + 0.37;
+            let (a, r, b) = (rev.sample(t - h), rev.sample(t), rev.sample(t + h));
+            let (vx, vy) = (
+                (b.pose.x - a.pose.x) / (2.0 * h),
+                (b.pose.y - a.pose.y) / (2.0 * h),
+            );
+            let (s, c) = r.pose.theta.sin_cos();
+            assert!(
+                (vx - r.v * c).abs() < 2e-3 && (vy - r.v * s).abs() < 2e-3,
+                "t {t}"
+            );
+            let dtheta = wrap_angle(b.pose.theta - a.pose.theta) / (2.0 * h);
+            assert!((dtheta - r.w).abs() < 2e-3, "t {t}: {dtheta} vs {}", r.w);
+            // The rear-axle bicycle: tan(phi) = l w / v.
+            if r.v.abs() > 0.1 {
+                let phi = (rev.wheelbase() * r.w / r.v).atan();
+                assert!((phi - r.steering).abs() < 1e-12, "t {t}");
+            }
+        }
+        // The heading's (sin, cos) read off the tangent is the body heading's.
+        let (r, (s, c)) = rev.view().sample_segment_with_heading(3, 40.0);
+        assert!((s - r.pose.theta.sin()).abs() < 1e-15 && (c - r.pose.theta.cos()).abs() < 1e-15);
     }
 
     #[test]

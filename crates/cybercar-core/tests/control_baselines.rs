@@ -382,6 +382,7 @@ fn check_bounded<S: Real>(r: &Raw) -> Result<(), TestCaseError> {
         accel_long: c(r.acc),
         accel_lat: c(r.kappa * r.v_d * r.v_d),
         w_dot: c(r.acc * r.kappa),
+        gear: cybercar_core::Gear::Forward,
     };
     let car = pose::<S>(r.car);
     let foot = point::<S>(r.a, r.kappa, r.s.0);

@@ -42,6 +42,7 @@ fn reference() -> impl Strategy<Value = RefSample<f64>> {
             accel_long,
             accel_lat: curvature * v * v,
             w_dot,
+            gear: cybercar_core::Gear::Forward,
             steering: 0.0,
         })
 }
@@ -62,6 +63,7 @@ fn conv_ref<S: Real>(r: &RefSample<f64>) -> RefSample<S> {
         accel_long: c(r.accel_long),
         accel_lat: c(r.accel_lat),
         w_dot: c(r.w_dot),
+        gear: r.gear,
         steering: c(r.steering),
     }
 }

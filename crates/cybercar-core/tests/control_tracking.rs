@@ -81,6 +81,7 @@ fn run<S: Real>(case: &Case, t_end: f64) -> Run {
             accel_long: conv(r.accel_long),
             accel_lat: conv(r.accel_lat),
             w_dot: conv(r.w_dot),
+            gear: r.gear,
             steering: conv(r.steering),
         };
         let p = car.pose();

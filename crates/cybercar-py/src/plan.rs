@@ -4,7 +4,7 @@ use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::planner::{plan as plan_core, Objective, PlannerConfig};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory as CoreTrajectory};
-use cybercar_core::{PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
+use cybercar_core::{Gear, PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
 use numpy::{IntoPyArray, PyReadonlyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -293,6 +293,8 @@ pub struct RefSample {
     pub w_dot: f64,
     /// Steering angle atan(l * curvature), rad.
     pub steering: f64,
+    /// The gear: +1 forward, -1 reverse (then v <= 0 and theta is the body heading).
+    pub gear: i8,
 }
 
 impl From<CoreRefSample<f64>> for RefSample {
@@ -310,6 +312,7 @@ impl From<CoreRefSample<f64>> for RefSample {
             accel_lat: r.accel_lat,
             w_dot: r.w_dot,
             steering: r.steering,
+            gear: r.gear.sign(),
         }
     }
 }
@@ -327,6 +330,8 @@ impl RefSample {
             accel_long: self.accel_long,
             accel_lat: self.accel_lat,
             w_dot: self.w_dot,
+            // `new` accepts +1 and -1 only.
+            gear: Gear::from_sign(self.gear).unwrap_or_default(),
             steering: self.steering,
         }
     }
@@ -336,8 +341,9 @@ impl RefSample {
 impl RefSample {
     #[new]
     #[pyo3(signature = (*, t = 0.0, s = 0.0, x = 0.0, y = 0.0, theta = 0.0, v = 0.0, w = 0.0,
-        curvature = 0.0, accel_long = 0.0, accel_lat = 0.0, w_dot = 0.0, steering = 0.0))]
+        curvature = 0.0, accel_long = 0.0, accel_lat = 0.0, w_dot = 0.0, steering = 0.0, gear = 1))]
     fn new(
+        py: Python<'_>,
         t: f64,
         s: f64,
         x: f64,
@@ -350,8 +356,15 @@ impl RefSample {
         accel_lat: f64,
         w_dot: f64,
         steering: f64,
-    ) -> Self {
-        RefSample {
+        gear: i8,
+    ) -> PyResult<Self> {
+        if Gear::from_sign(gear).is_none() {
+            return Err(Failure::Config(format!(
+                "RefSample gear must be +1 (forward) or -1 (reverse), got {gear}"
+            ))
+            .into_pyerr(py));
+        }
+        Ok(RefSample {
             t,
             s,
             x,
@@ -364,14 +377,15 @@ impl RefSample {
             accel_lat,
             w_dot,
             steering,
-        }
+            gear,
+        })
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "RefSample(t={:?}, s={:?}, x={:?}, y={:?}, theta={:?}, v={:?}, w={:?}, curvature={:?}, accel_long={:?}, accel_lat={:?}, w_dot={:?}, steering={:?})",
+            "RefSample(t={:?}, s={:?}, x={:?}, y={:?}, theta={:?}, v={:?}, w={:?}, curvature={:?}, accel_long={:?}, accel_lat={:?}, w_dot={:?}, steering={:?}, gear={})",
             self.t, self.s, self.x, self.y, self.theta, self.v, self.w, self.curvature,
-            self.accel_long, self.accel_lat, self.w_dot, self.steering
+            self.accel_long, self.accel_lat, self.w_dot, self.steering, self.gear
         )
     }
 }
@@ -541,7 +555,8 @@ impl Trajectory {
     }
 
     /// Every reference signal at 0, dt, 2 dt, ... and t_fin, as float64 arrays keyed t, x, y,
-    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units).
+    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units; v signed,
+    /// negative in reverse), and gear (+1 forward, -1 reverse).
     fn sample<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyDict>> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(
@@ -559,7 +574,7 @@ impl Trajectory {
             // `samples` walks a TrajectoryCursor (monotone times): the same values as `sample(t)`.
             let it = self.inner.samples(dt);
             let n = it.len();
-            let mut c: [Vec<f64>; 12] = std::array::from_fn(|_| Vec::with_capacity(n));
+            let mut c: [Vec<f64>; 13] = std::array::from_fn(|_| Vec::with_capacity(n));
             for r in it {
                 let v = [
                     r.t,
@@ -574,6 +589,7 @@ impl Trajectory {
                     r.w_dot,
                     r.steering,
                     r.s,
+                    f64::from(r.gear.sign()),
                 ];
                 for (col, x) in c.iter_mut().zip(v) {
                     col.push(x);
@@ -594,6 +610,7 @@ impl Trajectory {
             "w_dot",
             "steering",
             "s",
+            "gear",
         ];
         let d = PyDict::new(py);
         for (name, col) in names.into_iter().zip(columns) {

@@ -13,7 +13,7 @@ from conftest import cli_error, cli_json
 
 SIGNALS = [
     "t", "x", "y", "theta", "v", "w", "curvature",
-    "accel_long", "accel_lat", "w_dot", "steering", "s",
+    "accel_long", "accel_lat", "w_dot", "steering", "s", "gear",
 ]
 FIELDS = ["s", "t", "awx", "awy", "aw"]
 
@@ -67,6 +67,8 @@ def test_sample_dtypes_shapes_and_ends() -> None:
         assert s[name].dtype == np.float64, name
         assert s[name].shape == (n,), name
         assert np.all(np.isfinite(s[name])), name
+    # A forward plan: gear +1 everywhere, the speed never negative.
+    assert np.all(s["gear"] == 1.0) and np.all(s["v"] >= 0.0)
     assert s["t"][0] == 0.0 and s["t"][-1] == traj.duration
     assert s["v"][0] == 0.0 and s["v"][-1] == 0.0  # at rest at both ends
     assert np.all(s["v"] >= 0.0)

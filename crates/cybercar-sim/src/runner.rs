@@ -96,8 +96,9 @@ enum LawChoice<'p> {
 }
 
 crate::row!(
-    /// `/reference` of the car: the virtual car of the trajectory.
-    CarReferenceRow { x, y, theta, v, w, curvature, accel_long, accel_lat, steering }
+    /// `/reference` of the car: the virtual car of the trajectory (v signed; gear +1 forward,
+    /// -1 reverse).
+    CarReferenceRow { x, y, theta, v, w, curvature, accel_long, accel_lat, steering, gear }
 );
 crate::row!(
     /// `/state` of the car: the true state.
@@ -120,8 +121,9 @@ crate::row!(
     AgvReferenceRow { v, phi_dot, phi }
 );
 crate::row!(
-    /// `/reference` of the cascade: the inner loop's references and the trajectory's position.
-    CascadeReferenceRow { v, phi_dot, phi, x, y }
+    /// `/reference` of the cascade: the inner loop's references, the trajectory's position and
+    /// its gear (+1 forward, -1 reverse).
+    CascadeReferenceRow { v, phi_dot, phi, x, y, gear }
 );
 crate::row!(
     /// `/state` of the AGV: the true state and the encoder-based measurement.
@@ -845,6 +847,7 @@ impl CarStep<'_, '_> {
                 accel_long: r.accel_long,
                 accel_lat: r.accel_lat,
                 steering: reference.steering_at(r.curvature),
+                gear: f64::from(r.gear.sign()),
             });
             log.state.push(CarStateRow {
                 x: pose.x,
@@ -1002,13 +1005,15 @@ impl AgvStep<'_> {
                     command: cmd,
                     errors,
                 } => {
-                    let (rx, ry) = sampled.map_or((0.0, 0.0), |(r, _)| (r.pose.x, r.pose.y));
+                    let (rx, ry, gear) =
+                        sampled.map_or((0.0, 0.0, 1), |(r, _)| (r.pose.x, r.pose.y, r.gear.sign()));
                     reference.push(CascadeReferenceRow {
                         v: out.ref_v,
                         phi_dot: out.ref_phi_dot,
                         phi: out.ref_phi,
                         x: rx,
                         y: ry,
+                        gear: f64::from(gear),
                     });
                     st.push(state);
                     cmd.push(command);

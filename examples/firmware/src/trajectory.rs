@@ -5,6 +5,7 @@
 use ::cybercar_core::comfort::Comfort;
 use ::cybercar_core::path::{PathSegment, QuinticParts, QuinticSegment};
 use ::cybercar_core::profile::{Piece, SpeedProfile};
+use ::cybercar_core::reference::Gear;
 use ::cybercar_core::trajectory::{SegmentPlan, TrajectoryParts, TrajectoryRef};
 
 /// The planned trajectory (15 segments, f32), in flash.
@@ -268,6 +269,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.41030207f32,
             peak_lat: 0.0f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 15.842069f32,
@@ -320,6 +322,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.27530026f32,
             peak_lat: 0.34300542f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 20.99744f32,
@@ -372,6 +375,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.2670358f32,
             peak_lat: 5.0120855e-17f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 29.657694f32,
@@ -424,6 +428,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.26431802f32,
             peak_lat: 0.34485945f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 34.813065f32,
@@ -476,6 +481,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.35953674f32,
             peak_lat: 0.0f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 45.6143f32,
@@ -528,6 +534,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.25119892f32,
             peak_lat: 0.34708086f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 50.769672f32,
@@ -580,6 +587,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.25660935f32,
             peak_lat: 5.0430787e-17f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 59.525623f32,
@@ -632,6 +640,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.22550005f32,
             peak_lat: 0.26797402f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 65.08255f32,
@@ -684,6 +693,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.17647816f32,
             peak_lat: 0.21027426f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 74.28372f32,
@@ -736,6 +746,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.014226727f32,
             peak_lat: 0.23605117f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 85.21992f32,
@@ -788,6 +799,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.201809f32,
             peak_lat: 0.33772716f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 94.26431f32,
@@ -840,6 +852,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.11359855f32,
             peak_lat: 0.3487371f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 99.73701f32,
@@ -892,6 +905,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.37902376f32,
             peak_lat: 1.03449285e-16f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 115.03188f32,
@@ -944,6 +958,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.2980557f32,
             peak_lat: 0.33918f32,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 120.187256f32,
@@ -996,6 +1011,7 @@ static PLANS: [SegmentPlan<f32>; 15] = [
             peak_long: 0.42621836f32,
             peak_lat: 4.4782122e-17f32,
         },
+        gear: Gear::Forward,
     },
 ];
 

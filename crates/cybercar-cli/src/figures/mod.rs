@@ -223,6 +223,11 @@ fn velocity_figure(log: &RunLog, l: &Lookup) -> Option<Figure> {
             panels.push(panel("angular velocity", "w [rad/s]", w));
         }
     }
+    // A run with a reverse leg: the gear under the speeds (+1 forward, -1 reverse).
+    if let Some(g) = l.reference("gear").filter(|g| g.iter().any(|&x| x < 0.0)) {
+        let gear = vec![series("gear", t, g, 1.0, SeriesKind::Desired)];
+        panels.push(panel("gear (+1 forward, -1 reverse)", "gear [1]", gear));
+    }
     Some(Figure {
         name: "velocity".into(),
         title: format!("{}: velocities", log.scenario),
@@ -463,7 +468,16 @@ pub fn plan_figures(samples: &[RefSample<f64>], waypoints: &[[f64; 3]]) -> Vec<F
                     "w [rad/s]",
                     vec![one("w_d", col(|s| s.w), 1)],
                 ),
-            ],
+            ]
+            .into_iter()
+            .chain(samples.iter().any(|s| s.gear.is_reverse()).then(|| {
+                panel(
+                    "gear (+1 forward, -1 reverse)",
+                    "gear [1]",
+                    vec![one("gear", col(|s| f64::from(s.gear.sign())), 2)],
+                )
+            }))
+            .collect(),
         },
         Figure {
             name: "accelerations".into(),

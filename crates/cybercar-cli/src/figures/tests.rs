@@ -221,6 +221,38 @@ fn a_failure_after_the_first_figure_leaves_no_figure() {
 }
 
 #[test]
+fn a_reverse_plan_draws_its_gear_under_the_speeds() {
+    use cybercar_core::reference::Pose;
+    let sample = |k: usize, gear| RefSample {
+        t: k as f64 * 0.1,
+        pose: Pose::new(-(k as f64) * 0.1, 0.0, std::f64::consts::PI),
+        v: -1.0,
+        gear,
+        ..RefSample::default()
+    };
+    let rev: Vec<RefSample<f64>> = (0..50)
+        .map(|k| sample(k, cybercar_core::Gear::Reverse))
+        .collect();
+    let figs = plan_figures(&rev, &[[0.0, 0.0, 0.0], [-5.0, 0.0, 0.0]]);
+    let velocity = figs.iter().find(|f| f.name == "velocity").unwrap();
+    assert_eq!(velocity.panels.len(), 3);
+    assert_eq!(velocity.panels[2].series[0].points[0].1, -1.0);
+    // Forward only: no gear panel.
+    let fwd: Vec<RefSample<f64>> = (0..50)
+        .map(|k| sample(k, cybercar_core::Gear::Forward))
+        .collect();
+    let figs = plan_figures(&fwd, &[[0.0, 0.0, 0.0], [-5.0, 0.0, 0.0]]);
+    assert_eq!(
+        figs.iter()
+            .find(|f| f.name == "velocity")
+            .unwrap()
+            .panels
+            .len(),
+        2
+    );
+}
+
+#[test]
 fn plan_figures_cover_path_velocity_and_accelerations() {
     use cybercar_core::reference::Pose;
     let samples: Vec<RefSample<f64>> = (0..500)
@@ -237,6 +269,7 @@ fn plan_figures_cover_path_velocity_and_accelerations() {
                 accel_lat: 0.0,
                 w_dot: 0.0,
                 steering: 0.0,
+                gear: cybercar_core::Gear::Forward,
             }
         })
         .collect();

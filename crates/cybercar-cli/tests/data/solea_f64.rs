@@ -5,6 +5,7 @@
 use ::cybercar_core::comfort::Comfort;
 use ::cybercar_core::path::{PathSegment, QuinticParts, QuinticSegment};
 use ::cybercar_core::profile::{Piece, SpeedProfile};
+use ::cybercar_core::reference::Gear;
 use ::cybercar_core::trajectory::{SegmentPlan, TrajectoryParts, TrajectoryRef};
 
 /// The planned trajectory (15 segments, f64), in flash.
@@ -268,6 +269,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.4103020813018802f64,
             peak_lat: 0.0f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 15.842068730650894f64,
@@ -320,6 +322,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.27530027759307457f64,
             peak_lat: 0.3430054280320246f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 20.99744035944182f64,
@@ -372,6 +375,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.26703582360380174f64,
             peak_lat: 5.012085455695739e-17f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 29.657694397286207f64,
@@ -424,6 +428,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.26431800936116934f64,
             peak_lat: 0.3448594544285479f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 34.81306602607714f64,
@@ -476,6 +481,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.3595367255738432f64,
             peak_lat: 0.0f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 45.61430052342357f64,
@@ -528,6 +534,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.25119892523913034f64,
             peak_lat: 0.3470808664095741f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 50.7696721522145f64,
@@ -580,6 +587,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.25660934570704685f64,
             peak_lat: 5.0430786453757096e-17f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 59.52562250992362f64,
@@ -632,6 +640,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.2255000455530276f64,
             peak_lat: 0.2679740199776323f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 65.08255003724885f64,
@@ -684,6 +693,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.17647815935582672f64,
             peak_lat: 0.21027426071146382f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 74.28372187763979f64,
@@ -736,6 +746,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.014226726733369725f64,
             peak_lat: 0.2360511667598763f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 85.2199165924042f64,
@@ -788,6 +799,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.20180900151350395f64,
             peak_lat: 0.3377271577930072f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 94.2643107363524f64,
@@ -840,6 +852,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.11359854723600656f64,
             peak_lat: 0.3487370901385109f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 99.73700669151657f64,
@@ -892,6 +905,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.3790237711350048f64,
             peak_lat: 1.0344928480893098e-16f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 115.03188600890033f64,
@@ -944,6 +958,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.2980556943559273f64,
             peak_lat: 0.33918000582723196f64,
         },
+        gear: Gear::Forward,
     },
     SegmentPlan {
         t_start: 120.18725763769126f64,
@@ -996,6 +1011,7 @@ static PLANS: [SegmentPlan<f64>; 15] = [
             peak_long: 0.42621836352254616f64,
             peak_lat: 4.4782122027315954e-17f64,
         },
+        gear: Gear::Forward,
     },
 ];
 

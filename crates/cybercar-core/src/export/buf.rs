@@ -8,6 +8,7 @@ use super::MAX_PIECE_STRIDE;
 use super::{crc32, BlobError, BlobScalar, Header, CRC_BYTES, HEADER_BYTES, MAGIC, VERSION};
 use crate::path::{PathSegment, QuinticSegment};
 use crate::profile::Piece;
+use crate::reference::Gear;
 use crate::trajectory::{SegmentPlan, TrajectoryParts, TrajectoryRef};
 
 /// The header fields of a blob that passed every check but the payload's contents.
@@ -146,6 +147,18 @@ impl<S: BlobScalar> Fields<S> for Reader<'_> {
     }
     fn word(&mut self, _: &'static str, v: &mut u32) {
         *v = self.u32();
+    }
+    fn gear(&mut self, _: &'static str, v: &mut Gear) {
+        let found = i32::from_le_bytes(self.u32().to_le_bytes());
+        match i8::try_from(found).ok().and_then(Gear::from_sign) {
+            Some(g) => *v = g,
+            None => {
+                self.error.get_or_insert(BlobError::BadGear {
+                    segment: self.segment,
+                    found,
+                });
+            }
+        }
     }
     fn piece_count(&mut self, _: &'static str, v: &mut usize, stride: usize) {
         let count = self.u32();

@@ -9,6 +9,7 @@ use super::BlobScalar;
 use crate::comfort::Comfort;
 use crate::path::{QuinticParts, ARC_PANELS};
 use crate::profile::{Piece, SpeedProfile, MAX_PIECES};
+use crate::reference::Gear;
 use crate::scalar::Real;
 use crate::trajectory::SegmentPlan;
 
@@ -37,6 +38,8 @@ pub(super) trait Fields<S>: Sized {
     fn nums(&mut self, name: &'static str, v: &mut [S], stored: usize);
     /// A count, u32 in the blob.
     fn word(&mut self, name: &'static str, v: &mut u32);
+    /// A segment's gear, i32 in the blob (+1 forward, -1 reverse).
+    fn gear(&mut self, name: &'static str, v: &mut Gear);
     /// The profile's piece count, u32 in the blob, 1 to `stride`.
     fn piece_count(&mut self, name: &'static str, v: &mut usize, stride: usize);
     /// The profile's pieces ([`PIECE_FIELDS`] each); the blob stores the first `stored`, the
@@ -51,6 +54,9 @@ pub(super) const PIECE_FIELDS: [&str; 4] = ["a0", "a1", "a2", "a3"];
 pub(super) fn piece_numbers<S>(p: &mut Piece<S>) -> [&mut S; 4] {
     [&mut p.a0, &mut p.a1, &mut p.a2, &mut p.a3]
 }
+
+/// Bytes of a segment's gear (an i32, +1 or -1).
+pub(super) const GEAR_BYTES: usize = 4;
 
 /// Bytes of one bucket entry (a segment index, u16), after the last record.
 pub(super) const BUCKET_BYTES: usize = 2;
@@ -145,6 +151,7 @@ pub(super) fn walk_record<S, V: Fields<S>>(
             v.num("peak_long", &mut m.peak_long);
             v.num("peak_lat", &mut m.peak_lat);
         });
+        v.gear("gear", &mut plan.gear);
     });
 }
 
@@ -179,6 +186,7 @@ pub(super) fn empty_plan<S: Real>() -> SegmentPlan<S> {
             knot_speed: [S::zero(); MAX_PIECES + 1],
         },
         comfort: Comfort::default(),
+        gear: Gear::Forward,
     }
 }
 
@@ -203,6 +211,9 @@ impl<S: BlobScalar> Fields<S> for Size<S> {
     }
     fn word(&mut self, _: &'static str, _: &mut u32) {
         self.bytes = self.bytes.saturating_add(4);
+    }
+    fn gear(&mut self, _: &'static str, _: &mut Gear) {
+        self.bytes = self.bytes.saturating_add(GEAR_BYTES);
     }
     fn piece_count(&mut self, _: &'static str, _: &mut usize, _: usize) {
         self.bytes = self.bytes.saturating_add(4);

@@ -3,6 +3,7 @@
 use super::*;
 use crate::planner::{plan, PlannerConfig};
 use crate::profile::SpeedProfile;
+use crate::reference::Gear;
 use crate::trajectory::Trajectory;
 use crate::trajectory::TrajectoryRef;
 use alloc::vec::Vec;
@@ -91,13 +92,13 @@ fn crc32_matches_the_standard_check_value() {
 }
 
 #[test]
-fn the_solea_blobs_have_the_format_version_1_bytes() {
-    // Length and CRC-32 of the f32 and f64 blobs of the Solea plan as version 1 writes them
+fn the_solea_blobs_have_the_format_version_2_bytes() {
+    // Length and CRC-32 of the f32 and f64 blobs of the Solea plan as version 2 writes them
     // (measured with `cybercar plan --example solea --export`); any change to the layout
     // changes them.
     for (blob, len, crc) in [
-        (encode(&solea().cast::<f32>().view()), 11_608, 0x60d3_f9f4),
-        (encode(&solea().view()), 22_960, 0xbb78_0bf9),
+        (encode(&solea().cast::<f32>().view()), 11_668, 0x9d12_49f0),
+        (encode(&solea().view()), 23_020, 0xbcde_1740),
     ] {
         let stored = u32::from_le_bytes(blob[blob.len() - CRC_BYTES..].try_into().unwrap());
         assert_eq!((blob.len(), stored), (len, crc));
@@ -223,10 +224,10 @@ fn header_errors_name_what_is_wrong() {
         Buf::<f32>::from_blob(&bad),
         Err(BlobError::BadMagic { .. })
     ));
-    let bad = resealed(&blob, |b| b[4] = 2);
+    let bad = resealed(&blob, |b| b[4] = 1);
     assert_eq!(
         Buf::<f32>::from_blob(&bad).unwrap_err(),
-        BlobError::UnsupportedVersion { found: 2 }
+        BlobError::UnsupportedVersion { found: 1 }
     );
     let e = TrajectoryBuf::<f32, 4, 64>::from_blob(&blob).unwrap_err();
     assert_eq!(
@@ -280,6 +281,38 @@ fn a_resealed_blob_with_a_bad_bucket_or_piece_count_is_rejected() {
         Buf::<f32>::from_blob(&bad),
         Err(BlobError::PieceCount { count: 0, .. })
     ));
+    // Segment 0's gear: after the piece count, 5 pieces of 4 numbers, the 2 piece durations,
+    // 6 + 6 knots and the 5 comfort numbers.
+    let gear = at + 4 + 4 * (5 * 4 + 2 + 12 + 5);
+    assert_eq!(blob[gear..gear + 4], 1i32.to_le_bytes());
+    let bad = resealed(&blob, |b| {
+        b[gear..gear + 4].copy_from_slice(&0i32.to_le_bytes())
+    });
+    let e = Buf::<f32>::from_blob(&bad).unwrap_err();
+    assert_eq!(
+        e,
+        BlobError::BadGear {
+            segment: 0,
+            found: 0
+        }
+    );
+    assert!(e.to_string().contains("segment 0 has gear 0"), "{e}");
+}
+
+#[test]
+fn a_reverse_trajectory_round_trips_with_its_gear() {
+    let rev = solea().with_gear(Gear::Reverse);
+    round_trip(&rev);
+    round_trip(&rev.cast::<f32>());
+    let buf = Buf::<f64>::from_blob(&encode(&rev.view())).unwrap();
+    assert!(buf
+        .view()
+        .segments()
+        .iter()
+        .all(|p| p.gear == Gear::Reverse));
+    assert!(buf.view().sample(30.0).v < 0.0);
+    let src = to_rust_source(&rev.view(), "reverse");
+    assert_eq!(src.matches("gear: Gear::Reverse,").count(), 15);
 }
 
 #[test]

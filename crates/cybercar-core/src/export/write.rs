@@ -12,6 +12,7 @@ use super::fields::{
 use super::{crc32, BlobScalar, Header, CRC_BYTES, HEADER_BYTES, MAGIC, VERSION};
 use crate::path::QuinticParts;
 use crate::profile::Piece;
+use crate::reference::Gear;
 use crate::scalar::Real;
 use crate::trajectory::{SegmentPlan, TrajectoryRef};
 
@@ -54,6 +55,10 @@ impl<S: BlobScalar> Fields<S> for Writer<'_> {
     }
     fn word(&mut self, _: &'static str, v: &mut u32) {
         self.out.extend_from_slice(&v.to_le_bytes());
+    }
+    fn gear(&mut self, _: &'static str, v: &mut Gear) {
+        self.out
+            .extend_from_slice(&i32::from(v.sign()).to_le_bytes());
     }
     fn piece_count(&mut self, _: &'static str, v: &mut usize, _: usize) {
         self.out.extend_from_slice(&u32_of(*v).to_le_bytes());
@@ -194,6 +199,9 @@ impl<S: BlobScalar> Fields<S> for Source {
     fn word(&mut self, name: &'static str, v: &mut u32) {
         self.field(name, &alloc::format!("{v}"));
     }
+    fn gear(&mut self, name: &'static str, v: &mut Gear) {
+        self.field(name, &alloc::format!("Gear::{v:?}"));
+    }
     fn piece_count(&mut self, name: &'static str, v: &mut usize, _: usize) {
         self.field(name, &alloc::format!("{v}"));
     }
@@ -253,6 +261,7 @@ pub fn to_rust_source<S: BlobScalar>(view: &TrajectoryRef<'_, S>, header: &str) 
     s.push_str("use ::cybercar_core::comfort::Comfort;\n");
     s.push_str("use ::cybercar_core::path::{PathSegment, QuinticParts, QuinticSegment};\n");
     s.push_str("use ::cybercar_core::profile::{Piece, SpeedProfile};\n");
+    s.push_str("use ::cybercar_core::reference::Gear;\n");
     s.push_str(
         "use ::cybercar_core::trajectory::{SegmentPlan, TrajectoryParts, TrajectoryRef};\n\n",
     );

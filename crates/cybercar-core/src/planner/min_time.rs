@@ -978,6 +978,7 @@ pub(super) fn plan<S: Real>(
             lengthened: 0,
             profile,
             comfort: integrals.comfort(),
+            gear: crate::reference::Gear::Forward,
         });
         t += profile.duration();
     }

@@ -66,6 +66,7 @@ impl Reference {
             accel_long: a,
             accel_lat: k * v * v,
             w_dot: a * k + v * k_dot,
+            gear: cybercar_core::Gear::Forward,
             steering: (wheelbase * k).atan(),
         }
     }
