@@ -14,6 +14,8 @@ struct WaypointRecord {
     y: f64,
     #[serde(default)]
     theta: Option<f64>,
+    #[serde(default)]
+    reverse: bool,
 }
 
 /// The file's shape (other top-level keys are ignored).
@@ -42,6 +44,16 @@ pub enum WaypointFileError {
         format: &'static str,
         /// The parser's message, on one line.
         message: String,
+    },
+    /// A waypoint says `reverse`: `plan --waypoints` plans forward routes.
+    #[error(
+        "{path}: waypoint {waypoint} says reverse; plan --waypoints plans forward routes (a reversing route runs as a scenario's [path] waypoints)"
+    )]
+    Reverse {
+        /// The file.
+        path: String,
+        /// The first reversing waypoint.
+        waypoint: usize,
     },
     /// The waypoints cannot be posed (a heading to choose where the path doubles back, two at
     /// one place, too few).
@@ -113,8 +125,15 @@ pub fn read(path: &Path) -> Result<Vec<Pose<f64>>, WaypointFileError> {
             x: w.x,
             y: w.y,
             theta: w.theta,
+            reverse: w.reverse,
         })
         .collect();
+    if let Some(i) = points.iter().position(|w| w.reverse) {
+        return Err(WaypointFileError::Reverse {
+            path: shown,
+            waypoint: i,
+        });
+    }
     cybercar_core::planner::pose_waypoints(&points).map_err(|source| WaypointFileError::Waypoints {
         path: shown,
         source,

@@ -71,6 +71,18 @@ pub enum PlanError {
         /// The objective's bound.
         max: usize,
     },
+    /// The route changes direction at this waypoint (a cusp: the leg before it and the leg
+    /// after it are driven in opposite gears); a route is planned one direction at a time
+    /// ([`plan_leg`](crate::planner::plan_leg)).
+    DirectionChange {
+        /// The waypoint where the direction changes.
+        waypoint: usize,
+    },
+    /// The last waypoint says `reverse`, but no leg follows it.
+    ReverseAtEnd {
+        /// The waypoint (the last).
+        waypoint: usize,
+    },
 }
 
 impl fmt::Display for PlanError {
@@ -119,6 +131,14 @@ impl fmt::Display for PlanError {
             PlanError::TooManyWaypoints { count, max } => {
                 write!(f, "{count} waypoints, more than this objective's {max}")
             }
+            PlanError::DirectionChange { waypoint } => write!(
+                f,
+                "waypoint {waypoint}: the route changes direction there (a cusp); plan each single-direction leg apart"
+            ),
+            PlanError::ReverseAtEnd { waypoint } => write!(
+                f,
+                "waypoint {waypoint} is the last and says reverse, but no leg follows it"
+            ),
         }
     }
 }

@@ -110,6 +110,11 @@ pub mod headings;
 #[cfg(feature = "alloc")]
 pub use headings::{pose_waypoints, Waypoint};
 
+#[cfg(feature = "alloc")]
+pub mod legs;
+#[cfg(feature = "alloc")]
+pub use legs::{plan_leg, plan_route, split_legs, Leg};
+
 /// Defined in [`crate::error`] (so that [`crate::path`] does not depend on the planner).
 pub use crate::error::PlanError;
 

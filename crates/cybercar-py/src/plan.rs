@@ -153,10 +153,22 @@ fn free_waypoints_from(
                     })?),
                     _ => None,
                 };
+            let reverse = match map.get_item("reverse") {
+                Ok(v) if !v.is_none() => v
+                    .extract::<bool>()
+                    .map_err(|_| bad(format!("waypoint {i}: `reverse` must be a bool")))?,
+                _ => false,
+            };
+            if reverse {
+                return Err(bad(format!(
+                    "waypoint {i} says reverse; plan() plans forward routes (a reversing route runs as a scenario's [path] waypoints)"
+                )));
+            }
             out.push(Waypoint {
                 x: get("x")?,
                 y: get("y")?,
                 theta,
+                reverse,
             });
         }
         return Ok(out);
@@ -197,6 +209,7 @@ fn free_waypoints_from(
             x: r[0],
             y: r[1],
             theta: r.get(2).copied(),
+            reverse: false,
         })
         .collect())
 }

@@ -103,6 +103,8 @@ struct WaypointRecord {
     y: f64,
     #[serde(default)]
     theta: Option<f64>,
+    #[serde(default)]
+    reverse: bool,
 }
 
 #[derive(Deserialize)]
@@ -160,8 +162,17 @@ impl ComparePath {
                 x: w.x,
                 y: w.y,
                 theta: w.theta,
+                reverse: w.reverse,
             })
             .collect();
+        if let Some(i) = free.iter().position(|w| w.reverse) {
+            return Err(SimError::invalid(
+                "paths",
+                format!(
+                    "{arg}: waypoint {i} says reverse; compare drives its paths forwards (a reversing route runs as a scenario's [path] waypoints)"
+                ),
+            ));
+        }
         let waypoints = cybercar_core::planner::pose_waypoints(&free)
             .map_err(|e| SimError::invalid("paths", format!("{arg}: {e}")))?;
         Ok(ComparePath {

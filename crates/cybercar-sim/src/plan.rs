@@ -1,7 +1,7 @@
 //! The planned trajectory of a scenario (car and cascade): the adapter to the core planner.
 
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::planner::{plan, PlannerConfig};
+use cybercar_core::planner::{plan, plan_route, PlannerConfig};
 use cybercar_core::trajectory::Trajectory;
 use cybercar_core::{Pose, RefSample};
 
@@ -29,20 +29,23 @@ impl Plan {
         let Some(spec) = &sc.path else {
             return Ok(None);
         };
-        let poses: Vec<Pose<f64>> = match &spec.waypoints {
-            Some(w) => {
-                let free: Vec<cybercar_core::planner::Waypoint> =
-                    w.iter().map(|&p| p.into()).collect();
-                cybercar_core::planner::pose_waypoints(&free)?
-            }
-            None => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?,
-        };
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
         let cfg = spec.planner_config(PlannerConfig {
             wheelbase,
             ..PlannerConfig::default()
         })?;
-        let trajectory = plan(&poses, &cfg)?;
+        let (trajectory, poses): (Trajectory<f64>, Vec<Pose<f64>>) = match &spec.waypoints {
+            Some(w) => {
+                // A route in one direction (forward, or reverse to its last waypoint).
+                let free: Vec<cybercar_core::planner::Waypoint> =
+                    w.iter().map(|&p| p.into()).collect();
+                plan_route(&free, &cfg)?
+            }
+            None => {
+                let poses = crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?;
+                (plan(&poses, &cfg)?, poses)
+            }
+        };
         crate::ranges::check_plan(trajectory.length(), trajectory.duration())?;
         let polyline = trajectory
             .path()

@@ -279,8 +279,12 @@ pub struct PathWaypoint {
     pub x: f64,
     /// y, m.
     pub y: f64,
-    /// The heading, rad; `None`: the planner's to choose.
+    /// The heading, rad (the body heading, also on a reverse leg); `None`: the planner's to
+    /// choose.
     pub theta: Option<f64>,
+    /// The leg from this waypoint to the next is driven backwards (written as a table,
+    /// `{ x = .., y = .., theta = .., reverse = true }`).
+    pub reverse: bool,
 }
 
 impl PathWaypoint {
@@ -290,6 +294,17 @@ impl PathWaypoint {
             x,
             y,
             theta: Some(theta),
+            reverse: false,
+        }
+    }
+
+    /// A waypoint whose heading the planner chooses.
+    pub fn free(x: f64, y: f64) -> Self {
+        PathWaypoint {
+            x,
+            y,
+            theta: None,
+            reverse: false,
         }
     }
 }
@@ -300,12 +315,64 @@ impl From<PathWaypoint> for cybercar_core::planner::Waypoint {
             x: w.x,
             y: w.y,
             theta: w.theta,
+            reverse: w.reverse,
+        }
+    }
+}
+
+/// A waypoint as a table: what a reversing waypoint is written as.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WaypointTable {
+    x: f64,
+    y: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    theta: Option<f64>,
+    #[serde(default)]
+    reverse: bool,
+}
+
+/// A waypoint as written: two or three numbers, or a table.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum WrittenWaypoint {
+    Numbers(Vec<f64>),
+    Table(WaypointTable),
+}
+
+impl WrittenWaypoint {
+    /// The waypoint, or what is wrong with it (`at`: "a waypoint" or "waypoint i").
+    fn read(self, at: &str) -> Result<PathWaypoint, String> {
+        match self {
+            WrittenWaypoint::Numbers(v) => match v.as_slice() {
+                [x, y] => Ok(PathWaypoint::free(*x, *y)),
+                [x, y, t] => Ok(PathWaypoint::posed(*x, *y, *t)),
+                other => Err(format!(
+                    "{at} has {} numbers; give [x m, y m, theta rad] or [x m, y m]",
+                    other.len()
+                )),
+            },
+            WrittenWaypoint::Table(t) => Ok(PathWaypoint {
+                x: t.x,
+                y: t.y,
+                theta: t.theta,
+                reverse: t.reverse,
+            }),
         }
     }
 }
 
 impl Serialize for PathWaypoint {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.reverse {
+            return WaypointTable {
+                x: self.x,
+                y: self.y,
+                theta: self.theta,
+                reverse: true,
+            }
+            .serialize(s);
+        }
         match self.theta {
             Some(t) => [self.x, self.y, t].serialize(s),
             None => [self.x, self.y].serialize(s),
@@ -315,44 +382,24 @@ impl Serialize for PathWaypoint {
 
 impl<'de> Deserialize<'de> for PathWaypoint {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v: Vec<f64> = Vec::deserialize(d)?;
-        match v.as_slice() {
-            [x, y] => Ok(PathWaypoint {
-                x: *x,
-                y: *y,
-                theta: None,
-            }),
-            [x, y, t] => Ok(PathWaypoint::posed(*x, *y, *t)),
-            other => Err(serde::de::Error::custom(format!(
-                "a waypoint has {} numbers; give [x m, y m, theta rad] or [x m, y m]",
-                other.len()
-            ))),
-        }
+        WrittenWaypoint::deserialize(d)?
+            .read("a waypoint")
+            .map_err(serde::de::Error::custom)
     }
 }
 
-/// `[[x, y, theta], [x, y], ...]`: a waypoint of other than two or three numbers is an error
-/// naming it, never truncated or padded.
+/// `[[x, y, theta], [x, y], { x, y, theta, reverse }, ...]`: a waypoint of other than two or
+/// three numbers is an error naming it, never truncated or padded.
 fn waypoint_list<'de, D: serde::Deserializer<'de>>(
     d: D,
 ) -> Result<Option<Vec<PathWaypoint>>, D::Error> {
-    let raw: Option<Vec<Vec<f64>>> = Option::deserialize(d)?;
+    let raw: Option<Vec<WrittenWaypoint>> = Option::deserialize(d)?;
     raw.map(|w| {
         w.into_iter()
             .enumerate()
-            .map(|(i, p)| match p.as_slice() {
-                [x, y] => Ok(PathWaypoint {
-                    x: *x,
-                    y: *y,
-                    theta: None,
-                }),
-                [x, y, t] => Ok(PathWaypoint::posed(*x, *y, *t)),
-                other => Err(serde::de::Error::custom(format!(
-                    "waypoint {i} has {} numbers; give [x m, y m, theta rad] or [x m, y m]",
-                    other.len()
-                ))),
-            })
-            .collect()
+            .map(|(i, p)| p.read(&format!("waypoint {i}")))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(serde::de::Error::custom)
     })
     .transpose()
 }
@@ -972,14 +1019,7 @@ mod tests {
         );
         let sc = Scenario::from_toml(&mixed, "t").expect("two or three numbers a waypoint");
         let w = sc.path.as_ref().unwrap().waypoints.clone().unwrap();
-        assert_eq!(
-            w[0],
-            PathWaypoint {
-                x: 0.0,
-                y: 0.0,
-                theta: None
-            }
-        );
+        assert_eq!(w[0], PathWaypoint::free(0.0, 0.0));
         assert_eq!(w[1], PathWaypoint::posed(20.0, 0.0, 0.3));
         let plan = crate::plan::Plan::for_scenario(&sc).unwrap().unwrap();
         let posed = plan.waypoints();
@@ -990,6 +1030,41 @@ mod tests {
         // The scenario serialises back to the same two- and three-number arrays.
         let again: Scenario = toml::from_str(&toml::to_string(&sc).unwrap()).unwrap();
         assert_eq!(again.path.unwrap().waypoints.unwrap(), w);
+    }
+
+    #[test]
+    fn a_reversing_waypoint_is_a_table_and_plans_a_reverse_leg() {
+        let base = builtin_source("solea-a").unwrap();
+        let text = base.replace(
+            "builtin = \"solea\"",
+            "waypoints = [{ x = 12.0, y = 3.0, theta = 0.0, reverse = true }, [0.0, 0.0, 0.0]]",
+        );
+        let sc = Scenario::from_toml(&text, "t").expect("a table waypoint");
+        let w = sc.path.as_ref().unwrap().waypoints.clone().unwrap();
+        assert!(w[0].reverse && !w[1].reverse);
+        let plan = crate::plan::Plan::for_scenario(&sc).unwrap().unwrap();
+        let mid = plan.sample(0.5 * plan.duration());
+        assert!(mid.v < 0.0 && mid.gear == cybercar_core::Gear::Reverse);
+        // The reported waypoints carry the body heading.
+        assert_eq!(plan.waypoints()[0], [12.0, 3.0, 0.0]);
+        let again: Scenario = toml::from_str(&toml::to_string(&sc).unwrap()).unwrap();
+        assert_eq!(again.path.unwrap().waypoints.unwrap(), w);
+        // A direction change, and reverse on the last waypoint: errors naming the waypoint.
+        for (route, expected) in [
+            (
+                "[[0.0, 0.0, 0.0], { x = 8.0, y = 0.0, theta = 0.0, reverse = true }, [0.0, 3.0, 0.0]]",
+                "waypoint 1: the route changes direction",
+            ),
+            (
+                "[[0.0, 0.0, 0.0], { x = 8.0, y = 0.0, theta = 0.0, reverse = true }]",
+                "waypoint 1 is the last and says reverse",
+            ),
+        ] {
+            let text = base.replace("builtin = \"solea\"", &format!("waypoints = {route}"));
+            let sc = Scenario::from_toml(&text, "t").unwrap();
+            let e = crate::plan::Plan::for_scenario(&sc).unwrap_err().to_string();
+            assert!(e.contains(expected), "{e}");
+        }
     }
 
     #[test]

@@ -30,8 +30,12 @@ pub struct Waypoint {
     pub x: f64,
     /// y, m.
     pub y: f64,
-    /// The heading, rad; `None`: chosen by the rule of the [module docs](self).
+    /// The heading, rad (the body heading, also on a reverse leg); `None`: chosen by the rule
+    /// of the [module docs](self), along the direction of travel.
     pub theta: Option<f64>,
+    /// The leg from this waypoint to the next is driven backwards ([`super::legs`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub reverse: bool,
 }
 
 impl From<Pose<f64>> for Waypoint {
@@ -40,6 +44,7 @@ impl From<Pose<f64>> for Waypoint {
             x: p.x,
             y: p.y,
             theta: Some(p.theta),
+            reverse: false,
         }
     }
 }
@@ -104,7 +109,12 @@ mod tests {
     use super::*;
 
     fn free(x: f64, y: f64) -> Waypoint {
-        Waypoint { x, y, theta: None }
+        Waypoint {
+            x,
+            y,
+            theta: None,
+            reverse: false,
+        }
     }
 
     #[test]
@@ -116,6 +126,7 @@ mod tests {
                 x: 3.0,
                 y: 3.0,
                 theta: Some(0.3),
+                reverse: false,
             },
             free(7.0, 7.0),
         ];
