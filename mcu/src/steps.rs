@@ -266,7 +266,7 @@ macro_rules! law_steps {
 /// The registry's callback: every law's steps, and [`LAW_STEPS`].
 macro_rules! registry_steps {
     ($($(#[$d:meta])* $vehicle:ident $kind:literal $variant:ident($law:ident, $cfg:ident)
-       via $via:ident;)*) => {
+       via $via:ident, reverses $reverses:literal;)*) => {
         $(law_steps!($kind $variant $law via $via);)*
         paste! {
             /// Every law's steps, in the registry's order.

@@ -8,7 +8,8 @@ use cybercar_sim::scenario::{builtin_names, Scenario};
 /// Arguments of `cybercar list`.
 #[derive(clap::Args, Debug)]
 pub struct ListArgs {
-    /// List the `[controller]` kinds (and the vehicle each drives) instead of the scenarios.
+    /// List the `[controller]` kinds (the vehicle each drives, and `reverses` or `forward-only`:
+    /// whether it tracks a reverse leg) instead of the scenarios.
     #[arg(long)]
     pub controllers: bool,
 }
@@ -18,12 +19,19 @@ pub fn run(args: &ListArgs) -> anyhow::Result<()> {
     let mut out = String::new();
     if args.controllers {
         for kind in CONTROLLER_KINDS {
-            let vehicle = match ControllerSpec::default_for(kind).map(|c| c.vehicle()) {
-                Some(Vehicle::Car) => "car",
-                Some(Vehicle::Agv) => "agv",
-                None => continue,
+            let Some(spec) = ControllerSpec::default_for(kind) else {
+                continue;
             };
-            out.push_str(&format!("{kind:<19} {vehicle}\n"));
+            let vehicle = match spec.vehicle() {
+                Vehicle::Car => "car",
+                Vehicle::Agv => "agv",
+            };
+            let direction = if spec.reverses() {
+                "reverses"
+            } else {
+                "forward-only"
+            };
+            out.push_str(&format!("{kind:<19} {vehicle:<4} {direction}\n"));
         }
         std::io::stdout().lock().write_all(out.as_bytes())?;
         return Ok(());

@@ -35,16 +35,17 @@ fn list_controllers_names_every_kind_with_its_vehicle() {
         cybercar_sim::controller::CONTROLLER_KINDS.len(),
         "{out}"
     );
-    for (kind, vehicle) in [
-        ("tracking-smc", "car"),
-        ("kanayama", "car"),
-        ("lqr", "car"),
-        ("cmsmc", "agv"),
-        ("cascade", "agv"),
+    for (kind, vehicle, direction) in [
+        ("tracking-smc", "car", "reverses"),
+        ("kanayama", "car", "reverses"),
+        ("lqr", "car", "reverses"),
+        ("polar-smc", "car", "forward-only"),
+        ("cmsmc", "agv", "forward-only"),
+        ("cascade", "agv", "reverses"),
     ] {
         assert!(
-            rows.contains(&vec![kind, vehicle]),
-            "{kind} {vehicle} missing from:\n{out}"
+            rows.contains(&vec![kind, vehicle, direction]),
+            "{kind} {vehicle} {direction} missing from:\n{out}"
         );
     }
 }
@@ -162,6 +163,34 @@ fn invalid_value_names_the_field() {
     let (code, _, err) = cybercar(&["run", p.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("period_s"), "{err}");
+}
+
+#[test]
+fn reversing_errors_are_one_line_and_exit_2() {
+    let base =
+        "name = \"rev\"\nperiod_s = 0.001\n[car]\nwheelbase_m = 2.0\nsteering_limit_rad = 1.0\n";
+    for (kind, waypoints, expected) in [
+        (
+            "polar-smc",
+            "[{ x = 12.0, y = 2.0, theta = 0.0, reverse = true }, [0.0, 0.0, 0.0]]",
+            "`polar-smc` cannot drive backwards",
+        ),
+        (
+            "tracking-smc",
+            "[[0.0, 0.0, 0.0], { x = 12.0, y = 2.0, theta = 0.0, reverse = true }]",
+            "waypoint 1 is the last and says reverse",
+        ),
+    ] {
+        let text = format!(
+            "{base}[path]\nwaypoints = {waypoints}\n[controller]\nkind = \"{kind}\"\nlimits = {{ steering_max = 1.0 }}\n"
+        );
+        let p = temp_file(&format!("rev-{kind}.toml"), &text);
+        let (code, out, err) = cybercar(&["run", p.to_str().unwrap()]);
+        assert_eq!(code, 2, "{err}");
+        assert!(out.is_empty(), "{out}");
+        assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+        assert!(err.contains(expected), "{err}");
+    }
 }
 
 #[test]

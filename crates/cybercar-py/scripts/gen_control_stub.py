@@ -107,7 +107,7 @@ def section() -> str:
     for cls in laws.values():
         if cls.Output not in outputs:  # type: ignore[attr-defined]
             outputs.append(cls.Output)  # type: ignore[attr-defined]
-    names = ["LawOutput", "LAWS"] + [c.__name__ for c in outputs] + [c.__name__ for c in laws.values()]
+    names = ["LawOutput", "LAWS", "REVERSES"] + [c.__name__ for c in outputs] + [c.__name__ for c in laws.values()]
     lines = [BEGIN, "", "__all__ += ["] + [f'    "{n}",' for n in names] + ["]", ""]
     lines += [
         "@disjoint_base",
@@ -125,7 +125,7 @@ def section() -> str:
     for cls in laws.values():
         lines += law_stub(cls) + [""]
     law_types = ", ".join(c.__name__ for c in laws.values())
-    lines += [f"LAWS: Dict[str, type[Union[{law_types}]]]", "", END]
+    lines += [f"LAWS: Dict[str, type[Union[{law_types}]]]", "REVERSES: Dict[str, bool]", "", END]
     return "\n".join(lines) + "\n"
 
 

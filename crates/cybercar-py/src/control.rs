@@ -117,6 +117,21 @@ fn car_input(
     })
 }
 
+/// The laws whose core step tracks a reverse reference itself (in the travel frame); the others
+/// reverse only in the simulator, which builds their travel-frame inputs (docs/reversing.md).
+const STEPS_REVERSE: &[&str] = &["TrackingSmc", "Kanayama"];
+
+/// Refuses a reverse reference (gear -1) to a law whose step does not track one.
+fn forward_only(py: Python<'_>, law: &str, reference: &crate::plan::RefSample) -> PyResult<()> {
+    if reference.gear < 0 && !STEPS_REVERSE.contains(&law) {
+        return Err(Failure::Config(format!(
+            "{law}.step drives forwards: a reverse reference (gear -1) is tracked by the simulator's run, or by TrackingSmc and Kanayama"
+        ))
+        .into_pyerr(py));
+    }
+    Ok(())
+}
+
 fn config_dict<'py, T: serde::Serialize>(py: Python<'py>, c: &T) -> PyResult<Bound<'py, PyAny>> {
     let v = serde_json::to_value(c).map_err(|e| Failure::Internal(e.to_string()).into_pyerr(py))?;
     json_to_py(py, &v)
@@ -439,6 +454,7 @@ macro_rules! law_class {
                 steering: f64,
                 dt: f64,
             ) -> PyResult<Bound<'py, PyAny>> {
+                forward_only(py, stringify!($law), reference)?;
                 let car = car_input(py, reference.to_core().control(), x, y, theta, speed, steering, dt)?;
                 self.finish(py, &car, dt)
             }
@@ -471,6 +487,7 @@ macro_rules! law_class {
                 steering: f64,
                 dt: f64,
             ) -> PyResult<Bound<'py, PyAny>> {
+                forward_only(py, stringify!($law), reference)?;
                 let car = car_input(py, reference.to_core().control(), x, y, theta, speed, steering, dt)?;
                 let input = <$core as ReadsFootPoint<f64>>::input(&car, point.to_core());
                 self.finish(py, &input, dt)
@@ -504,6 +521,7 @@ macro_rules! law_class {
                 steering: f64,
                 dt: f64,
             ) -> PyResult<Bound<'py, PyAny>> {
+                forward_only(py, stringify!($law), reference)?;
                 let car = car_input(py, reference.to_core().control(), x, y, theta, speed, steering, dt)?;
                 let input = <$core as ReadsGoal<f64>>::input(&car, foot.to_core(), goal.to_core());
                 self.finish(py, &input, dt)
@@ -596,14 +614,18 @@ macro_rules! law_class {
 
 /// Every law of the registry as a class, and [`register`] adding them to the module.
 macro_rules! law_classes {
-    ($($(#[$doc:meta])* $vehicle:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident;)*) => {
+    ($($(#[$doc:meta])* $vehicle:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident, reverses $reverses:literal;)*) => {
         $(law_class!($(#[$doc])* $vehicle $kind $variant($law, $cfg) via $via);)*
 
         /// Adds every law's class and output class to `m`, and `LAWS`: the classes by kind.
         pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
             let laws = PyDict::new(m.py());
             $(law_register!($via $variant, m, laws);)*
-            m.add("LAWS", laws)
+            m.add("LAWS", laws)?;
+            // Whether each kind tracks a reverse leg in a run (the registry's `reverses`).
+            let reverses = PyDict::new(m.py());
+            $(reverses.set_item($kind, $reverses)?;)*
+            m.add("REVERSES", reverses)
         }
     };
 }

@@ -265,3 +265,15 @@ def test_a_class_steps_as_the_simulators_law(cls: type, traj: cybercar.Trajector
     # all 143k periods of solea-a (pure pursuit's chord), 4.4e-13 through the tracking SMC's
     # speed integrator. A flag that differed would count 1.
     assert worst < 1e-10
+
+
+def test_reverses_names_every_kind_and_a_forward_only_step_refuses_a_reverse_reference() -> None:
+    assert cybercar.REVERSES["tracking-smc"] is True
+    assert cybercar.REVERSES["polar-smc"] is False
+    assert set(cybercar.REVERSES) >= set(cybercar.LAWS)
+    reverse = cybercar.RefSample(v=-1.0, gear=-1)
+    assert reverse.gear == -1
+    with pytest.raises(cybercar.ConfigError, match="PolarSmc.step drives forwards"):
+        cybercar.PolarSmc().step(reverse, 0.0, 0.0, 0.0, -1.0, 0.0, 0.001)
+    with pytest.raises(cybercar.ConfigError, match="gear must be"):
+        cybercar.RefSample(gear=0)

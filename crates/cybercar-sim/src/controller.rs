@@ -136,7 +136,7 @@ macro_rules! __cybercar_reads_path {
 /// a list with laws of its own.
 #[macro_export]
 macro_rules! define_controllers {
-    ($($(#[$doc:meta])* $vehicle:ident $kind:literal $variant:ident($law:ident, $config:ident) via $via:ident;)*) => {
+    ($($(#[$doc:meta])* $vehicle:ident $kind:literal $variant:ident($law:ident, $config:ident) via $via:ident, reverses $reverses:literal;)*) => {
         /// The controller: a table tagged by `kind` whose other keys are the law's configuration
         /// (see the [module docs](self)).
         #[derive(Clone, Copy, Debug, PartialEq, ::serde::Serialize, ::serde::Deserialize)]
@@ -147,6 +147,9 @@ macro_rules! define_controllers {
 
         /// Every `kind` a `[controller]` table takes, in [`ControllerSpec`] order.
         pub const CONTROLLER_KINDS: &[&str] = &[$($kind),*];
+
+        /// Whether each law of [`CONTROLLER_KINDS`] tracks a reverse reference, in its order.
+        pub const CONTROLLER_REVERSES: &[bool] = &[$($reverses),*];
 
         /// The kinds of the car laws, in [`ControllerSpec`] order (the papers' SMCs, then the
         /// baselines).
@@ -198,6 +201,13 @@ macro_rules! define_controllers {
             pub fn reads_path(&self) -> bool {
                 match self {
                     $(ControllerSpec::$variant(_) => $crate::__cybercar_reads_path!($via),)*
+                }
+            }
+
+            /// Whether the law tracks a reverse reference (the registry's `reverses`).
+            pub fn reverses(&self) -> bool {
+                match self {
+                    $(ControllerSpec::$variant(_) => $reverses,)*
                 }
             }
 

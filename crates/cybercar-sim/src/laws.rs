@@ -23,9 +23,10 @@ use cybercar_core::control::{
     ReadsControlPoint, ReadsFootPoint, ReadsGoal, SteeringTrig, StepTrig, Switching, SwitchingSmc,
     SwitchingSmcInput,
 };
+use cybercar_core::control::{travel_input, travel_measured, travel_pose};
 use cybercar_core::path::{ClosestPointTracker, Path, Projection};
 use cybercar_core::trajectory::{Trajectory, TrajectoryCursor};
-use cybercar_core::{ControlSample, Pose};
+use cybercar_core::{ControlSample, Gear, Pose};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive, SimError};
@@ -70,16 +71,29 @@ impl<'c, 'p> Reference<'c, 'p> {
         }
     }
 
-    /// The planned speed (m/s) and acceleration (m/s^2): the same bits as the sample's `v` and
-    /// `accel_long`.
+    /// The planned speed (m/s, signed: negative in reverse) and acceleration (m/s^2): the same
+    /// bits as the sample's `v` and `accel_long`.
     #[inline]
     pub fn motion(&mut self) -> (f64, f64) {
         match &self.sample {
             Some((s, _)) => (s.v, s.accel_long),
             None => {
                 let m = self.cursor.motion(self.t);
-                (m.v, m.a)
+                if self.gear().is_reverse() {
+                    (-m.v, -m.a)
+                } else {
+                    (m.v, m.a)
+                }
             }
+        }
+    }
+
+    /// The gear of the reference at this step.
+    #[inline]
+    pub fn gear(&mut self) -> Gear {
+        match &self.sample {
+            Some((s, _)) => s.gear,
+            None => self.cursor.gear(self.t),
         }
     }
 
@@ -186,6 +200,11 @@ pub trait CarLaw: core::fmt::Debug {
     fn metric_frame(&self) -> MetricFrame {
         MetricFrame::Trajectory
     }
+    /// Whether the law tracks a reverse reference (default: no; a run whose plan has a reverse
+    /// leg refuses a law that does not).
+    fn reverses(&self) -> bool {
+        false
+    }
     /// For a law in the [`MetricFrame::Path`] frame that projects the measured control point
     /// onto the path itself: that projection after the last step. Without measurement noise it is
     /// the projection the metrics need, so they take it instead of searching again.
@@ -246,6 +265,26 @@ fn commands<O: CarCommands<f64> + LawOutput<f64>>(
     CarCommand {
         steering: o.steering_command(),
         speed: o.speed_command().unwrap_or(planned),
+    }
+}
+
+/// A command of the travel frame ([`cybercar_core::control::reverse`]) as the car's: speed and
+/// wheel angle negated.
+#[inline]
+fn backwards(c: CarCommand) -> CarCommand {
+    CarCommand {
+        steering: -c.steering,
+        speed: -c.speed,
+    }
+}
+
+/// The pose a tracker starts from: the start pose, or its travel frame when the trajectory starts
+/// in reverse.
+fn start_in_travel_frame(ctx: &CarContext<'_>) -> Pose<f64> {
+    if ctx.trajectory.sample(0.0).gear.is_reverse() {
+        travel_pose(&ctx.start)
+    } else {
+        ctx.start
     }
 }
 
@@ -326,7 +365,7 @@ where
         ctx: &CarContext<'p>,
     ) -> Result<Box<dyn CarLaw + 'p>, SimError> {
         let law = build_core::<L>(config, ctx.period_s)?;
-        let (x, y) = law.tracked_point(&ctx.start);
+        let (x, y) = law.tracked_point(&start_in_travel_frame(ctx));
         Ok(Box::new(ViaFootPoint {
             law,
             tracker: tracker_at(ctx.trajectory, x, y),
@@ -345,11 +384,24 @@ where
 
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
+        if i.reference.gear().is_reverse() {
+            // The law in the travel frame: the tracked point of the car turned by pi (Stanley's
+            // front axle lies behind the rear axle), the path point as it is.
+            let car = travel_input(&i.car_input());
+            let (x, y) = self.law.tracked_point(&car.pose);
+            let point = self.tracker.update(x, y);
+            let o = self.law.step(&L::input(&car, point), i.dt);
+            return backwards(commands(&o, terms, car.reference.v));
+        }
         let (x, y) = self.law.tracked_point(&i.pose);
         let point = self.tracker.update(x, y);
         let car = i.car_input();
         let o = self.law.step(&L::input(&car, point), i.dt);
         commands(&o, terms, car.reference.v)
+    }
+
+    fn reverses(&self) -> bool {
+        true
     }
 }
 
@@ -393,11 +445,26 @@ where
 
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
+        if i.reference.gear().is_reverse() {
+            // The law in the travel frame: the goal ahead along the direction of travel (behind
+            // the car), at the look-ahead of the travel speed -v.
+            let foot = self.rear.update(i.pose.x, i.pose.y);
+            let goal = self
+                .path
+                .point_at(foot.s + self.law.goal_distance(-i.speed));
+            let car = travel_input(&i.car_input());
+            let o = self.law.step(&L::input(&car, foot, goal), i.dt);
+            return backwards(commands(&o, terms, car.reference.v));
+        }
         let foot = self.rear.update(i.pose.x, i.pose.y);
         let goal = self.path.point_at(foot.s + self.law.goal_distance(i.speed));
         let car = i.car_input();
         let o = self.law.step(&L::input(&car, foot, goal), i.dt);
         commands(&o, terms, car.reference.v)
+    }
+
+    fn reverses(&self) -> bool {
+        true
     }
 }
 
@@ -426,7 +493,7 @@ where
     ) -> Result<Box<dyn CarLaw + 'p>, SimError> {
         let law = build_core::<L>(config, ctx.period_s)?;
         let look_ahead = law.look_ahead();
-        let cp = control_point(&ctx.start, look_ahead);
+        let cp = control_point(&start_in_travel_frame(ctx), look_ahead);
         Ok(Box::new(ViaControlPoint {
             law,
             tracker: tracker_at(ctx.trajectory, cp.x, cp.y),
@@ -446,6 +513,17 @@ where
 
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
+        if i.reference.gear().is_reverse() {
+            // The law in the travel frame: the control point of Eq. 31 `look_ahead` m along the
+            // heading + pi, behind the rear axle; the planned motion along the travel (-v, -a).
+            let (s, c) = i.heading_trig;
+            let cp = control_point_rotated(&travel_pose(&i.pose), (-s, -c), self.look_ahead);
+            let point = self.tracker.update(cp.x, cp.y);
+            let (v, accel) = i.reference.motion();
+            let measured = travel_measured(&i.measured(self.tracker.last().heading_trig));
+            let o = self.law.step(&L::input(point, -accel, &measured), i.dt);
+            return backwards(commands(&o, terms, -v));
+        }
         // The control point (Eq. 31) from the measured heading's sin and cos the loop has.
         let cp = control_point_rotated(&i.pose, i.heading_trig, self.look_ahead);
         let point = self.tracker.update(cp.x, cp.y);
@@ -464,6 +542,10 @@ where
 
     fn control_point_projection(&self) -> Option<&Projection<f64>> {
         Some(self.tracker.last())
+    }
+
+    fn reverses(&self) -> bool {
+        true
     }
 }
 
@@ -857,7 +939,7 @@ mod tests {
         );
         // Every built-in output fits the log's term slots and names each term once.
         macro_rules! car_term_names {
-            ($($(#[$d:meta])* $v:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident;)*) => {
+            ($($(#[$d:meta])* $v:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident, reverses $reverses:literal;)*) => {
                 [$(car_term_names!(@ $v $law)),*]
             };
             (@ car $law:ident) => {

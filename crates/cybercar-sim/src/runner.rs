@@ -443,7 +443,36 @@ impl<'p> Simulation<'p> {
                     term_names.len(),
                 )
             })?;
-            let cp = control_point(&start_pose, look_ahead);
+            let reverse = plan
+                .trajectory()
+                .segments()
+                .iter()
+                .any(|s| s.gear.is_reverse());
+            let reverses = if user_law {
+                law.reverses()
+            } else {
+                sc.controller.reverses()
+            };
+            if reverse && !reverses {
+                let name = if user_law {
+                    "this car law".to_string()
+                } else {
+                    format!("`{}`", sc.controller.kind())
+                };
+                return Err(SimError::invalid(
+                    "controller.kind",
+                    format!("{name} cannot drive backwards, and the path has a reverse leg"),
+                ));
+            }
+            // The metrics' control point starts in the travel frame of a plan starting in reverse.
+            let cp = if plan.sample(0.0).gear.is_reverse() {
+                control_point(
+                    &cybercar_core::control::travel_pose(&start_pose),
+                    look_ahead,
+                )
+            } else {
+                control_point(&start_pose, look_ahead)
+            };
             // Without measurement noise the law projects the true control point: the metrics
             // reuse its projection (one closest-point search a step, not two).
             let control_point = path_following.then(|| {
@@ -783,6 +812,15 @@ impl CarStep<'_, '_> {
         let (mut ye_rear, mut the_rear) = (None, None);
         let (xe, ye, the) = match self.control_point.as_deref_mut() {
             Some(metric) => {
+                // In reverse the path's tangent is the direction of travel: the control point and
+                // the heading error are the travel frame's (heading + pi, the point behind).
+                let reverse = reference.gear().is_reverse();
+                let (pose, heading_trig) = if reverse {
+                    let (s, c) = plant.heading_trig();
+                    (cybercar_core::control::travel_pose(&pose), (-s, -c))
+                } else {
+                    (pose, plant.heading_trig())
+                };
                 let proj = match metric {
                     // Chosen at build only for a law that has one.
                     ControlPointMetric::Law => self
@@ -791,8 +829,7 @@ impl CarStep<'_, '_> {
                         .copied()
                         .unwrap_or_default(),
                     ControlPointMetric::Own(tr) => {
-                        let cp =
-                            control_point_rotated(&pose, plant.heading_trig(), self.look_ahead);
+                        let cp = control_point_rotated(&pose, heading_trig, self.look_ahead);
                         tr.update(cp.x, cp.y);
                         *tr.last()
                     }

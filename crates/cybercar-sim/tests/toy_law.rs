@@ -132,9 +132,9 @@ use toy::{Toy, ToyConfig};
 
 cybercar_sim::define_controllers! {
     /// Solea & Nunes trajectory-tracking SMC, car.
-    car "tracking-smc" TrackingSmc(TrackingSmc, TrackingConfig) via reference;
+    car "tracking-smc" TrackingSmc(TrackingSmc, TrackingConfig) via reference, reverses true;
     /// The toy law of this file, car.
-    car "toy" Toy(Toy, ToyConfig) via reference;
+    car "toy" Toy(Toy, ToyConfig) via reference, reverses false;
 }
 
 #[test]

@@ -52,7 +52,7 @@ fn steps_are_named_once_and_every_law_has_its_steps() {
     // Every registry line but the one that reads the planned trajectory has a step, named after
     // it: the registry's kind in snake case.
     macro_rules! lines {
-        ($($(#[$d:meta])* $v:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident;)*) => {
+        ($($(#[$d:meta])* $v:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident, reverses $reverses:literal;)*) => {
             [$(($kind, stringify!($via))),*]
         };
     }

@@ -8,6 +8,11 @@
 //! last command below [`CascadeOuterConfig::min_speed`] (the division by v is undefined at rest).
 //! The commanded turn rate is w_c = v_c tan(phi_c) / l; the inner loop's direction reference is its
 //! integral, started at the measured heading on the first step.
+//!
+//! Backwards (a reverse reference), the tracking law runs in its travel frame
+//! ([`super::reverse`]) and returns v_c <= 0 and the virtual wheel angle of the car; the turn rate
+//! w_c = v_c tan(phi_c) / l and the direction reference (the body heading's) are unchanged in form,
+//! so the inner loop tracks a negative speed reference.
 
 use super::config::{positive, ConfigError};
 use super::tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc};
@@ -143,7 +148,14 @@ impl<S: Real, T: SteeringTrig<S>> CascadeOuter<S, T> {
             self.state.direction = input.heading;
             self.state.initialized = true;
         }
-        let measured_steering = if input.speed > self.min_speed {
+        // In reverse the speed along the direction of travel is -v (the tracking law then runs
+        // in the travel frame and returns the car's v_c <= 0 and wheel angle; w_c is the same).
+        let travel_speed = if input.reference.gear.is_reverse() {
+            -input.speed
+        } else {
+            input.speed
+        };
+        let measured_steering = if travel_speed > self.min_speed {
             T::atan(self.wheelbase * input.yaw_rate / input.speed)
         } else {
             self.state.last_steering

@@ -134,7 +134,25 @@ impl<S: Real> Kanayama<S> {
 
     /// One control period (the law is static: `dt`, s, is not used). Never fails;
     /// allocation-free.
-    pub fn step(&mut self, input: &KanayamaInput<S>, _dt: S) -> KanayamaOutput<S> {
+    ///
+    /// A reverse reference is tracked in the travel frame ([`super::reverse`]): the law of
+    /// Kanayama et al. for the mirrored car (its proof needs v_d > 0, which the travel frame
+    /// gives), the errors the travel frame's, the speed (<= 0) and steering the car's.
+    pub fn step(&mut self, input: &KanayamaInput<S>, dt: S) -> KanayamaOutput<S> {
+        if input.reference.gear.is_reverse() {
+            let mut o = self.step_forward(&super::reverse::travel_input(input), dt);
+            o.speed_law = -o.speed_law;
+            o.speed = -o.speed;
+            o.steering_feedforward = -o.steering_feedforward;
+            o.steering = -o.steering;
+            return o;
+        }
+        self.step_forward(input, dt)
+    }
+
+    /// The law forwards.
+    #[inline(always)]
+    fn step_forward(&mut self, input: &KanayamaInput<S>, _dt: S) -> KanayamaOutput<S> {
         let lim = &self.limits;
         let r = &input.reference;
         let pose = &input.pose;

@@ -34,6 +34,7 @@ pub mod polar;
 pub mod pure_pursuit;
 pub mod reaching;
 pub mod registry;
+pub mod reverse;
 pub mod stanley;
 pub mod switching;
 pub mod tracking;
@@ -64,6 +65,7 @@ pub use path_following::{
 pub use polar::{Polar, PolarConfig, PolarInput, PolarOutput, PolarSmc, PolarState};
 pub use pure_pursuit::{PurePursuit, PurePursuitConfig, PurePursuitInput, PurePursuitOutput};
 pub use reaching::{Reaching, ReachingGains, ReachingLaw};
+pub use reverse::{travel_input, travel_measured, travel_pose, travel_sample, travel_trig};
 pub use stanley::{Stanley, StanleyConfig, StanleyInput, StanleyOutput};
 pub use switching::{Switch, Switching};
 pub use tracking::{TrackingConfig, TrackingInput, TrackingOutput, TrackingSmc, TrackingState};

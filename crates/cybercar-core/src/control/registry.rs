@@ -24,14 +24,19 @@
 /// Calls `$callback! { ... }` with every built-in law, one entry per law:
 ///
 /// ```text
-/// $(#[doc])* vehicle "kind" Variant(CoreType, ConfigType) via reads;
+/// $(#[doc])* vehicle "kind" Variant(CoreType, ConfigType) via reads, reverses BOOL;
 /// ```
 ///
-/// `vehicle` is `car` or `agv`, `reads` one of the table in the [module docs](self).
+/// `vehicle` is `car` or `agv`, `reads` one of the table in the [module docs](self), and
+/// `reverses` whether the law tracks a reverse reference (see `docs/reversing.md`): the car
+/// laws and the cascade do, in the travel frame of [`super::reverse`]; the polar baseline does
+/// not (its surfaces and guards are Yang & Kim's for v > 0 and are tested only there), nor do
+/// Soysal's `cmsmc` and `switching-smc`, which follow velocity and direction references rather
+/// than a path (a negative velocity reference is theirs to track; no reverse path applies).
 ///
 /// ```
 /// macro_rules! kinds {
-///     ($($(#[$d:meta])* $v:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident;)*) => {
+///     ($($(#[$d:meta])* $v:ident $kind:literal $variant:ident($law:ident, $cfg:ident) via $via:ident, reverses $r:literal;)*) => {
 ///         [$($kind),*]
 ///     };
 /// }
@@ -44,25 +49,25 @@ macro_rules! for_each_law {
     ($callback:ident) => {
         $callback! {
             /// Solea & Nunes trajectory-tracking SMC (Eqs. 19-28), car.
-            car "tracking-smc" TrackingSmc(TrackingSmc, TrackingConfig) via reference;
+            car "tracking-smc" TrackingSmc(TrackingSmc, TrackingConfig) via reference, reverses true;
             /// Solea & Nunes path-following SMC (Eq. 34, or Eq. 35 with `look_ahead` > 0), car.
-            car "path-following-smc" PathFollowingSmc(PathFollowingSmc, PathFollowingConfig) via control_point;
+            car "path-following-smc" PathFollowingSmc(PathFollowingSmc, PathFollowingConfig) via control_point, reverses true;
             /// Polar-coordinate SMC baseline (Table 4 column G), car.
-            car "polar-smc" PolarSmc(PolarSmc, PolarConfig) via reference;
+            car "polar-smc" PolarSmc(PolarSmc, PolarConfig) via reference, reverses false;
             /// Pure pursuit with a speed-scheduled look-ahead and the longitudinal law, car.
-            car "pure-pursuit" PurePursuit(PurePursuit, PurePursuitConfig) via goal;
+            car "pure-pursuit" PurePursuit(PurePursuit, PurePursuitConfig) via goal, reverses true;
             /// Stanley (front-axle cross-track error) with the longitudinal law, car.
-            car "stanley" Stanley(Stanley, StanleyConfig) via foot_point;
+            car "stanley" Stanley(Stanley, StanleyConfig) via foot_point, reverses true;
             /// Kanayama et al. 1990's stable tracking law, car.
-            car "kanayama" Kanayama(Kanayama, KanayamaConfig) via reference;
+            car "kanayama" Kanayama(Kanayama, KanayamaConfig) via reference, reverses true;
             /// Speed-scheduled discrete LQR on the lateral error model, with the longitudinal law, car.
-            car "lqr" Lqr(Lqr, LqrConfig) via foot_point;
+            car "lqr" Lqr(Lqr, LqrConfig) via foot_point, reverses true;
             /// Soysal's continuous-mode SMC (Eq. 29), AGV.
-            agv "cmsmc" Cmsmc(Cmsmc, AgvSmcConfig) via agv_reference;
+            agv "cmsmc" Cmsmc(Cmsmc, AgvSmcConfig) via agv_reference, reverses false;
             /// The discontinuous law of Soysal Eqs. 21-22 (for the chattering comparison), AGV.
-            agv "switching-smc" SwitchingSmc(SwitchingSmc, AgvSmcConfig) via agv_model;
+            agv "switching-smc" SwitchingSmc(SwitchingSmc, AgvSmcConfig) via agv_model, reverses false;
             /// Tracking SMC (outer, v and w) cascaded with the continuous-mode SMC (inner, torques), AGV.
-            agv "cascade" Cascade(CascadeOuter, CascadeConfig) via agv_trajectory;
+            agv "cascade" Cascade(CascadeOuter, CascadeConfig) via agv_trajectory, reverses true;
         }
     };
 }

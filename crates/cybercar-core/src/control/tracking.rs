@@ -211,8 +211,39 @@ impl<S: Real> TrackingSmc<S> {
     /// One control period: reads the reference and the measurements, integrates dv_c/dt over `dt`
     /// (s) and returns the commands with their terms. With `input.trig` given, Eq. 13's rotation
     /// and theta_e's sin and cos are products of the given values. Never fails; allocation-free.
+    ///
+    /// A reverse reference ([`Gear::Reverse`](crate::reference::Gear)) is tracked in the travel
+    /// frame ([`super::reverse`]; the derivation is in `docs/reversing.md`): the errors, surfaces
+    /// and turn rates of the output are the travel frame's (x_e along the direction of travel),
+    /// the speed, accelerations and steering angles are the car's (v_c <= 0 within
+    /// [-speed_max, -speed_min]).
     #[inline]
     pub fn step(&mut self, input: &TrackingInput<S>, dt: S) -> TrackingOutput<S> {
+        if input.reference.gear.is_reverse() {
+            return self.step_reverse(input, dt);
+        }
+        self.step_forward(input, dt)
+    }
+
+    /// [`step`](Self::step) of a reverse reference: the forward law on the travel-frame input,
+    /// the commands mapped back (v -> -v, phi -> -phi). The integrator holds the car's v_c.
+    #[inline(never)]
+    fn step_reverse(&mut self, input: &TrackingInput<S>, dt: S) -> TrackingOutput<S> {
+        self.state.speed = -self.state.speed;
+        let mut o = self.step_forward(&super::reverse::travel_input(input), dt);
+        self.state.speed = -self.state.speed;
+        o.accel_equivalent = -o.accel_equivalent;
+        o.accel_switching = -o.accel_switching;
+        o.accel = -o.accel;
+        o.speed = -o.speed;
+        o.steering_feedforward = -o.steering_feedforward;
+        o.steering = -o.steering;
+        o
+    }
+
+    /// The law of the module docs, forwards.
+    #[inline(always)]
+    fn step_forward(&mut self, input: &TrackingInput<S>, dt: S) -> TrackingOutput<S> {
         let trig = input.trig.as_ref();
         if !self.state.initialized {
             self.reset(input.speed);

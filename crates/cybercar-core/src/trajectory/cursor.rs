@@ -2,7 +2,7 @@
 
 use super::TrajectoryRef;
 use crate::profile::Motion;
-use crate::reference::{ControlSample, RefSample};
+use crate::reference::{ControlSample, Gear, RefSample};
 use crate::scalar::Real;
 
 /// Samples a [`TrajectoryRef`] at times that mostly increase (a control loop), remembering the
@@ -106,6 +106,13 @@ impl<'a, S: Real> TrajectoryCursor<'a, S> {
     pub fn sample_for_control(&mut self, t: S) -> (ControlSample<S>, (S, S)) {
         let k = self.segment_at(t);
         self.traj.control_sample_segment(k, t)
+    }
+
+    /// The gear of the segment running at `t`, s ([`Gear::Forward`] without segments).
+    #[inline]
+    pub fn gear(&mut self, t: S) -> Gear {
+        let k = self.segment_at(t);
+        self.traj.plans.get(k).map_or(Gear::Forward, |p| p.gear)
     }
 
     /// Arc length, speed, acceleration and jerk at `t`, s: equal to [`TrajectoryRef::motion`].

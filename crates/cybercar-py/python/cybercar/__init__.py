@@ -82,6 +82,6 @@ __all__ = [
     "sweep",
 ]
 # The controllers, from the registry (the stub's generated section lists them by name).
-__all__ += ["LAWS", "LawOutput"]
+__all__ += ["LAWS", "LawOutput", "REVERSES"]
 __all__ += list(dict.fromkeys(law.Output.__name__ for law in LAWS.values()))
 __all__ += [law.__name__ for law in LAWS.values()]

@@ -217,6 +217,7 @@ class RefSample:
         accel_lat: float = 0.0,
         w_dot: float = 0.0,
         steering: float = 0.0,
+        gear: int = 1,
     ) -> RefSample: ...
     @property
     def t(self) -> float: ...
@@ -242,6 +243,8 @@ class RefSample:
     def w_dot(self) -> float: ...
     @property
     def steering(self) -> float: ...
+    @property
+    def gear(self) -> int: ...
 
 @final
 class PathPoint:
@@ -270,6 +273,7 @@ class PathPoint:
 __all__ += [
     "LawOutput",
     "LAWS",
+    "REVERSES",
     "TrackingOutput",
     "PathFollowingOutput",
     "PolarOutput",
@@ -788,5 +792,6 @@ class SwitchingSmc:
     def __setstate__(self, state: Sequence[float]) -> None: ...
 
 LAWS: Dict[str, type[Union[TrackingSmc, PathFollowingSmc, PolarSmc, PurePursuit, Stanley, Kanayama, Lqr, Cmsmc, SwitchingSmc]]]
+REVERSES: Dict[str, bool]
 
 # --- end of the generated controllers ---

@@ -1,0 +1,99 @@
+//! Every car law on a route driven backwards (one reverse leg: 24 m back along -x with a 4 m
+//! sideways S-bend, the body facing +x throughout), from 0.3 m / 0.2 m / 0.05 rad off its start:
+//! the car ends where the route ends; a law that cannot reverse is refused in one line naming it.
+
+use cybercar_sim::controller::{
+    ControllerSpec, CAR_LAW_KINDS, CONTROLLER_KINDS, CONTROLLER_REVERSES,
+};
+use cybercar_sim::plan::Plan;
+use cybercar_sim::runner::Simulation;
+use cybercar_sim::{RunLog, Scenario};
+
+fn scenario(kind: &str) -> Scenario {
+    let text = format!(
+        r#"
+name = "reverse-s-bend"
+period_s = 0.001
+substeps = 1
+seed = 1
+log_decimation = 10
+
+[path]
+waypoints = [{{ x = 24.0, y = 4.0, theta = 0.0, reverse = true }}, {{ x = 12.0, y = 2.0, reverse = true }}, [0.0, 0.0, 0.0]]
+
+[car]
+wheelbase_m = 2.0
+steering_limit_rad = 1.0
+
+[initial_pose]
+x = 24.3
+y = 3.8
+theta = 0.05
+
+[controller]
+kind = "{kind}"
+limits = {{ steering_max = 1.0 }}
+"#
+    );
+    Scenario::from_toml(&text, "reverse").unwrap()
+}
+
+fn run(sc: &Scenario) -> Result<RunLog, cybercar_sim::SimError> {
+    let plan = Plan::for_scenario(sc)?;
+    let mut sim = Simulation::new(sc, plan.as_ref())?;
+    while sim.step() {}
+    Ok(sim.finish())
+}
+
+/// The last logged pose (x, y in m, heading in rad; the route ends at (0, 0, 0)) and speed, m/s.
+fn final_state(log: &RunLog) -> (f64, f64, f64, f64) {
+    let st = log.channel("/state").unwrap();
+    let last = |f: &str| *st.field(f).unwrap().last().unwrap();
+    (last("x"), last("y"), last("theta"), last("v"))
+}
+
+#[test]
+fn every_law_that_reverses_ends_the_reverse_route_at_its_end() {
+    for (kind, reverses) in CONTROLLER_KINDS.iter().zip(CONTROLLER_REVERSES) {
+        if !CAR_LAW_KINDS.contains(kind) || !reverses {
+            continue;
+        }
+        let log = run(&scenario(kind)).unwrap_or_else(|e| panic!("{kind}: {e}"));
+        let v = log.channel("/state").unwrap().field("v").unwrap();
+        let vmin = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let vmax = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (x, y, th, v_end) = final_state(&log);
+        eprintln!("{kind}: ends at ({x:.4} m, {y:.4} m, {th:.4} rad), v {v_end:.4} m/s; speed in [{vmin:.3}, {vmax:.3}] m/s");
+        // It drove backwards: the speed never above rounding of zero, down to the plan's -1.7 m/s.
+        assert!(
+            vmax < 1e-6 && vmin < -1.5,
+            "{kind}: speed in [{vmin}, {vmax}]"
+        );
+        if *kind == "path-following-smc" {
+            // Path following steers only and drives the planned speed: the 0.3 m start offset
+            // along the path stays (it stops 0.3 m short, measured 0.309 m); the lateral offset
+            // converges (measured 0.012 m) and the heading error freezes as the speed goes to
+            // zero (measured 0.073 rad).
+            assert!(
+                (x - 0.3).abs() < 0.02 && y.abs() < 0.02 && th.abs() < 0.1,
+                "{kind}"
+            );
+        } else {
+            // The laws that track the timing end within 2.5 mm and 1 mrad (measured: 1.9 to
+            // 2.3 mm, 0.0 to 0.7 mrad).
+            assert!(
+                x.hypot(y) < 2.5e-3 && th.abs() < 1e-3,
+                "{kind}: {x} {y} {th}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_law_that_cannot_reverse_is_refused_naming_it() {
+    let sc = scenario("polar-smc");
+    let e = run(&sc).unwrap_err().to_string();
+    assert!(e.contains("`polar-smc` cannot drive backwards"), "{e}");
+    assert_eq!(e.lines().count(), 1);
+    assert!(!ControllerSpec::default_for("polar-smc").unwrap().reverses());
+}
