@@ -64,8 +64,9 @@ const TOL: f64 = 1e-9;
 
 /// Built-ins whose closed loop amplifies rounding: the cascade's encoder quantisation turns a
 /// last-bit difference into a different torque step, and from there a different trajectory. They
-/// are guarded by their ensemble statistics (`tests/cascade_ensemble.rs`), not by 1 and 2.
-const CHAOTIC: [&str; 1] = ["agv-cascade"];
+/// are guarded by their ensemble statistics (`tests/cascade_ensemble.rs`) and, for `agv-dock`,
+/// by its docking bounds (`crates/cybercar-sim/tests/reverse.rs`), not by 1 and 2.
+const CHAOTIC: [&str; 2] = ["agv-cascade", "agv-dock"];
 
 /// Whether `key` (`<built-in>/<metric>`) belongs to a [`CHAOTIC`] built-in.
 fn is_chaotic(key: &str) -> bool {

@@ -222,3 +222,49 @@ fn paths_are_checked_before_any_run_and_failures_print_one_line() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_reverse_path_compares_the_laws_that_reverse_and_refuses_the_others() {
+    let dir = std::env::temp_dir().join(format!("cybercar-cli-compare-rev-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("dock.json");
+    std::fs::write(
+        &file,
+        r#"{"waypoints": [{"x": 24.0, "y": 4.0, "theta": 0.0, "reverse": true}, {"x": 12.0, "y": 2.0, "reverse": true}, {"x": 0.0, "y": 0.0, "theta": 0.0}]}"#,
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    let o = cybercar(
+        &[
+            "--paths",
+            f,
+            "--controllers",
+            "tracking-smc,lqr",
+            "--cases",
+            "A",
+            "--json",
+        ],
+        None,
+    );
+    let out: serde_json::Value = serde_json::from_str(&ok(&o)).unwrap();
+    for row in out["rows"].as_array().unwrap() {
+        // Case A on the reverse S-bend: both within 2 mm of the path (measured 1.3 and 0.7 mm).
+        let ye = row["metrics"]["max_lateral_error_m"].as_f64().unwrap();
+        assert!(ye < 2e-3, "{row}");
+    }
+    let o = cybercar(
+        &[
+            "--paths",
+            f,
+            "--controllers",
+            "tracking-smc,polar-smc",
+            "--cases",
+            "A",
+        ],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("`polar-smc` cannot drive backwards"), "{err}");
+}

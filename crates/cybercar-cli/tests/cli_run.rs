@@ -67,6 +67,7 @@ fn list_names_every_builtin() {
         "soysal-fig7",
         "soysal-fig8",
         "agv-cascade",
+        "agv-dock",
     ] {
         assert!(
             out.lines().any(|l| l.starts_with(name)),

@@ -93,8 +93,10 @@ pub struct ComparePath {
     pub name: String,
     /// Whether `name` is a built-in (the scenario then says `builtin = name`).
     pub builtin: bool,
-    /// Waypoints (x m, y m, theta rad).
+    /// Waypoints (x m, y m, theta rad: the body heading).
     pub waypoints: Vec<Pose<f64>>,
+    /// The path is driven backwards (a file whose waypoints but the last say `reverse`).
+    pub reverse: bool,
 }
 
 #[derive(Deserialize)]
@@ -122,6 +124,7 @@ impl ComparePath {
                 name: arg.to_string(),
                 builtin: true,
                 waypoints: w,
+                reverse: false,
             });
         }
         let path = Path::new(arg);
@@ -165,20 +168,23 @@ impl ComparePath {
                 reverse: w.reverse,
             })
             .collect();
-        if let Some(i) = free.iter().position(|w| w.reverse) {
-            return Err(SimError::invalid(
-                "paths",
-                format!(
-                    "{arg}: waypoint {i} says reverse; compare drives its paths forwards (a reversing route runs as a scenario's [path] waypoints)"
-                ),
-            ));
-        }
-        let waypoints = cybercar_core::planner::pose_waypoints(&free)
+        // One direction (a cusp or reverse on the last waypoint is an error naming it): the
+        // waypoints with their body headings.
+        let legs = cybercar_core::planner::split_legs(&free)
             .map_err(|e| SimError::invalid("paths", format!("{arg}: {e}")))?;
+        if let Some(cusp) = legs.get(1) {
+            let e = cybercar_core::planner::PlanError::DirectionChange {
+                waypoint: cusp.first,
+            };
+            return Err(SimError::invalid("paths", format!("{arg}: {e}")));
+        }
+        let reverse = legs.first().is_some_and(|l| l.gear.is_reverse());
+        let waypoints = legs.first().map(|l| l.body_poses()).unwrap_or_default();
         Ok(ComparePath {
             name,
             builtin: false,
             waypoints,
+            reverse,
         })
     }
 }
@@ -219,6 +225,15 @@ pub fn scenario(
                 ),
             )
         })?;
+    if path.reverse && !controller.reverses() {
+        return Err(SimError::invalid(
+            "controllers",
+            format!(
+                "`{kind}` cannot drive backwards, and path `{}` is driven in reverse",
+                path.name
+            ),
+        ));
+    }
     let start = *path
         .waypoints
         .first()
@@ -233,7 +248,12 @@ pub fn scenario(
             waypoints: Some(
                 path.waypoints
                     .iter()
-                    .map(|p| crate::scenario::PathWaypoint::posed(p.x, p.y, p.theta))
+                    .enumerate()
+                    .map(|(i, p)| crate::scenario::PathWaypoint {
+                        // Every leg of a reverse path is driven backwards.
+                        reverse: path.reverse && i + 1 < path.waypoints.len(),
+                        ..crate::scenario::PathWaypoint::posed(p.x, p.y, p.theta)
+                    })
                     .collect(),
             ),
             ..PathSpec::default()

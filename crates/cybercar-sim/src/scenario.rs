@@ -612,6 +612,7 @@ const BUILTINS: &[(&str, &str)] = &[
     ("soysal-fig7", include_str!("../scenarios/soysal-fig7.toml")),
     ("soysal-fig8", include_str!("../scenarios/soysal-fig8.toml")),
     ("agv-cascade", include_str!("../scenarios/agv-cascade.toml")),
+    ("agv-dock", include_str!("../scenarios/agv-dock.toml")),
 ];
 
 /// Names of the built-in scenarios, in `cybercar list` order.

@@ -97,3 +97,42 @@ fn a_law_that_cannot_reverse_is_refused_naming_it() {
     assert_eq!(e.lines().count(), 1);
     assert!(!ControllerSpec::default_for("polar-smc").unwrap().reverses());
 }
+
+#[test]
+fn agv_dock_backs_into_the_dock_within_5_mm_and_10_mrad() {
+    let sc = Scenario::builtin("agv-dock").unwrap();
+    let log = run(&sc).unwrap();
+    let st = log.channel("/state").unwrap();
+    let col = |f: &str| st.field(f).unwrap();
+    let last = |f: &str| *col(f).last().unwrap();
+    let (x, y, phi) = (last("x"), last("y"), last("phi"));
+    let (pos, head) = (x.hypot(y), phi.abs());
+    let vmin = col("v").iter().copied().fold(f64::INFINITY, f64::min);
+    let vmax = col("v").iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    eprintln!(
+        "agv-dock: ends at ({x:.5} m, {y:.5} m, {phi:.5} rad); v in [{vmin:.4}, {vmax:.4}] m/s"
+    );
+    // The dock is the origin, heading 0: the bounds, 5 mm and 0.01 rad (measured:
+    // 0.4 mm, 0.45 mrad).
+    assert!(pos <= 5e-3 && head <= 0.01, "{pos} m, {head} rad");
+    // It backed in: the true speed never above zero (rounding), down to the plan's -0.6 m/s.
+    assert!(vmin < -0.5 && vmax < 1e-6, "v in [{vmin}, {vmax}]");
+    let reference = log.channel("/reference").unwrap();
+    assert!(reference.field("gear").unwrap().iter().all(|&g| g == -1.0));
+    // The cascade amplifies rounding (its encoder quantisation; its metrics are not bit-guarded),
+    // so the bounds must hold for neighbouring runs too: a last-bit nudge of the mass and a
+    // heavier load (printed; measured below 1 mm and 1 mrad).
+    for mass in [17.0 * (1.0 + 1e-15), 20.0, 30.0] {
+        let mut sc = Scenario::builtin("agv-dock").unwrap();
+        sc.agv.as_mut().unwrap().mass_kg = mass;
+        let log = run(&sc).unwrap();
+        let st = log.channel("/state").unwrap();
+        let last = |f: &str| *st.field(f).unwrap().last().unwrap();
+        let (pos, head) = (last("x").hypot(last("y")), last("phi").abs());
+        eprintln!("agv-dock at {mass} kg: {pos:.5} m, {head:.5} rad");
+        assert!(
+            pos <= 5e-3 && head <= 0.01,
+            "{mass} kg: {pos} m, {head} rad"
+        );
+    }
+}
