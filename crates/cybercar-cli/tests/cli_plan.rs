@@ -267,3 +267,17 @@ fn waypoints_without_a_heading_get_the_chord_weighted_tangent_and_the_json_repor
         "waypoint 1: the path doubles back",
     );
 }
+
+#[test]
+fn a_waypoint_file_that_says_reverse_is_refused_in_one_line() {
+    let file = scratch(
+        "reverse.json",
+        r#"{"waypoints": [{"x": 12.0, "y": 2.0, "theta": 0.0, "reverse": true}, {"x": 0.0, "y": 0.0, "theta": 0.0}]}"#,
+    );
+    let out = cybercar(&["plan", "--waypoints", file.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("waypoint 0 says reverse"), "{err}");
+}
