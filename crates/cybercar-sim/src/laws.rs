@@ -9,6 +9,11 @@
 //!   planned motion only (path following);
 //! - [`CmsmcLaw`], [`SwitchingLaw`], [`CascadeLaw`]: the AGV's.
 //!
+//! On a reverse leg (the reference's gear -1) the `foot_point`, `goal` and `control_point` adapters
+//! run their law in the travel frame ([`cybercar_core::control::reverse`]: the car's heading + pi,
+//! its speed and wheel angle negated; the tracked point, goal and control point behind the rear
+//! axle) and negate its commands; the `reference` laws handle the gear in their own step.
+//!
 //! A law's logged terms are its core output's declared terms ([`LawOutput::TERMS`]): the
 //! `/controller` channel logs every one of them under its declared name.
 //!

@@ -334,7 +334,10 @@ struct WaypointTable {
 
 /// A waypoint as written: two or three numbers, or a table.
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "a waypoint: [x m, y m, theta rad], [x m, y m] or { x, y, theta, reverse }"
+)]
 enum WrittenWaypoint {
     Numbers(Vec<f64>),
     Table(WaypointTable),
@@ -1050,6 +1053,13 @@ mod tests {
         assert_eq!(plan.waypoints()[0], [12.0, 3.0, 0.0]);
         let again: Scenario = toml::from_str(&toml::to_string(&sc).unwrap()).unwrap();
         assert_eq!(again.path.unwrap().waypoints.unwrap(), w);
+        // Neither numbers nor a table: what a waypoint is, with the line.
+        let text = base.replace("builtin = \"solea\"", "waypoints = [\"a\", [0.0, 0.0]]");
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(
+            e.contains("a waypoint: [x m, y m, theta rad]") && e.contains("line"),
+            "{e}"
+        );
         // A direction change, and reverse on the last waypoint: errors naming the waypoint.
         for (route, expected) in [
             (
