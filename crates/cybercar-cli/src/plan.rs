@@ -232,7 +232,13 @@ impl PlanArgs {
     /// (the figures draw them), the trajectory and the geographic route (`None` for metric
     /// waypoints). Bad input becomes an [`InputError`] naming its source.
     pub fn waypoints_and_trajectory(&self) -> anyhow::Result<PlannedRoute> {
-        let (source, waypoints::Route { waypoints: route, geo }) = self.load_waypoints()?;
+        let (
+            source,
+            waypoints::Route {
+                waypoints: route,
+                geo,
+            },
+        ) = self.load_waypoints()?;
         let points = pose_waypoints(&route)
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         crate::waypoints::check_ranges(&points, &route, self.wheelbase)

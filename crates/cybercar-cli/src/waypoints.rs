@@ -27,6 +27,8 @@ struct WaypointRecord {
     name: Option<String>,
     #[serde(default)]
     speed_max: Option<f64>,
+    #[serde(default)]
+    reverse: bool,
 }
 
 /// The file's shape (other top-level keys are ignored).
@@ -125,7 +127,7 @@ pub struct Route {
 
 /// Reads the waypoints of `path`: a GeoJSON route (in the frame of `origin`, default its first
 /// position), TOML if the name ends in `.toml`, JSON otherwise; checked to pose
-/// ([`cybercar_core::planner::pose_waypoints`]).
+/// ([`cybercar_core::planner::body_poses`]).
 pub fn read_route(
     path: &Path,
     origin: Option<cybercar_sim::geo::GeoOrigin>,
@@ -137,7 +139,7 @@ pub fn read_route(
             source,
         })?;
     let posable = |points: Vec<Waypoint>| {
-        cybercar_core::planner::pose_waypoints(&points)
+        cybercar_core::planner::body_poses(&points)
             .map(|_| points)
             .map_err(|source| WaypointFileError::Waypoints {
                 path: shown.clone(),
@@ -186,6 +188,7 @@ pub fn read_route(
             dwell_s: w.dwell_s,
             name: w.name,
             speed_max: w.speed_max,
+            reverse: w.reverse,
         })
         .collect();
     Ok(Route {

@@ -86,6 +86,11 @@ pub enum PlanError {
         /// The leg (0-based) or the dwell's index.
         leg: usize,
     },
+    /// The last waypoint says `reverse`, but no leg follows it.
+    ReverseAtEnd {
+        /// The waypoint (the last).
+        waypoint: usize,
+    },
 }
 
 impl fmt::Display for PlanError {
@@ -152,6 +157,10 @@ impl fmt::Display for PlanError {
             PlanError::InvalidJoin { leg } => write!(
                 f,
                 "joining legs: leg {leg} does not start at rest, or dwell {leg} is missing, negative or not finite"
+            ),
+            PlanError::ReverseAtEnd { waypoint } => write!(
+                f,
+                "waypoint {waypoint} is the last and says reverse, but no leg follows it"
             ),
         }
     }

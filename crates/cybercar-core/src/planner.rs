@@ -124,6 +124,11 @@ pub mod route;
 #[cfg(feature = "alloc")]
 pub use headings::{pose_waypoints, Waypoint};
 
+#[cfg(feature = "alloc")]
+pub mod legs;
+#[cfg(feature = "alloc")]
+pub use legs::{body_poses, split_legs, DirectionLeg};
+
 /// Defined in [`crate::error`] (so that [`crate::path`] does not depend on the planner).
 pub use crate::error::PlanError;
 
@@ -623,6 +628,7 @@ mod owned {
                 lengthened: lengthened[k],
                 profile,
                 comfort: integrals.comfort(),
+                gear: crate::reference::Gear::Forward,
             });
             t += profile.duration();
         }

@@ -5,7 +5,7 @@ use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::planner::route::plan_route;
 use cybercar_core::planner::{Objective, PlannerConfig, Waypoint};
 use cybercar_core::trajectory::{SegmentSummary, Trajectory as CoreTrajectory};
-use cybercar_core::{PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
+use cybercar_core::{Gear, PathPoint as CorePathPoint, Pose, RefSample as CoreRefSample};
 use numpy::{IntoPyArray, PyReadonlyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -158,6 +158,12 @@ fn free_waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<W
                     .map_err(|_| bad(format!("waypoint {i}: `stop` must be a bool")))?,
                 _ => false,
             };
+            let reverse = match map.get_item("reverse") {
+                Ok(v) if !v.is_none() => v
+                    .extract::<bool>()
+                    .map_err(|_| bad(format!("waypoint {i}: `reverse` must be a bool")))?,
+                _ => false,
+            };
             let name = match map.get_item("name") {
                 Ok(v) if !v.is_none() => Some(
                     v.extract::<String>()
@@ -173,6 +179,7 @@ fn free_waypoints_from(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Vec<W
                 dwell_s: optional("dwell_s")?.unwrap_or(0.0),
                 name,
                 speed_max: optional("speed_max")?,
+                reverse,
             });
         }
         return Ok(out);
@@ -320,7 +327,7 @@ pub fn plan(
         }
         None => free_waypoints_from(py, waypoints)?,
     };
-    let points = cybercar_core::planner::pose_waypoints(&route)
+    let points = cybercar_core::planner::body_poses(&route)
         .map_err(|e| Failure::Plan(e.to_string()).into_pyerr(py))?;
     let traj = detached(py, || {
         plan_route(&route, &config).map_err(|e| Failure::Plan(e.to_string()))
@@ -388,6 +395,8 @@ pub struct RefSample {
     pub w_dot: f64,
     /// Steering angle atan(l * curvature), rad.
     pub steering: f64,
+    /// The gear: +1 forward, -1 reverse (then v <= 0 and theta is the body heading).
+    pub gear: i8,
 }
 
 impl From<CoreRefSample<f64>> for RefSample {
@@ -405,6 +414,7 @@ impl From<CoreRefSample<f64>> for RefSample {
             accel_lat: r.accel_lat,
             w_dot: r.w_dot,
             steering: r.steering,
+            gear: r.gear.sign(),
         }
     }
 }
@@ -422,6 +432,8 @@ impl RefSample {
             accel_long: self.accel_long,
             accel_lat: self.accel_lat,
             w_dot: self.w_dot,
+            // `new` accepts +1 and -1 only.
+            gear: Gear::from_sign(self.gear).unwrap_or_default(),
             steering: self.steering,
         }
     }
@@ -431,8 +443,9 @@ impl RefSample {
 impl RefSample {
     #[new]
     #[pyo3(signature = (*, t = 0.0, s = 0.0, x = 0.0, y = 0.0, theta = 0.0, v = 0.0, w = 0.0,
-        curvature = 0.0, accel_long = 0.0, accel_lat = 0.0, w_dot = 0.0, steering = 0.0))]
+        curvature = 0.0, accel_long = 0.0, accel_lat = 0.0, w_dot = 0.0, steering = 0.0, gear = 1))]
     fn new(
+        py: Python<'_>,
         t: f64,
         s: f64,
         x: f64,
@@ -445,8 +458,15 @@ impl RefSample {
         accel_lat: f64,
         w_dot: f64,
         steering: f64,
-    ) -> Self {
-        RefSample {
+        gear: i8,
+    ) -> PyResult<Self> {
+        if Gear::from_sign(gear).is_none() {
+            return Err(Failure::Config(format!(
+                "RefSample gear must be +1 (forward) or -1 (reverse), got {gear}"
+            ))
+            .into_pyerr(py));
+        }
+        Ok(RefSample {
             t,
             s,
             x,
@@ -459,14 +479,15 @@ impl RefSample {
             accel_lat,
             w_dot,
             steering,
-        }
+            gear,
+        })
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "RefSample(t={:?}, s={:?}, x={:?}, y={:?}, theta={:?}, v={:?}, w={:?}, curvature={:?}, accel_long={:?}, accel_lat={:?}, w_dot={:?}, steering={:?})",
+            "RefSample(t={:?}, s={:?}, x={:?}, y={:?}, theta={:?}, v={:?}, w={:?}, curvature={:?}, accel_long={:?}, accel_lat={:?}, w_dot={:?}, steering={:?}, gear={})",
             self.t, self.s, self.x, self.y, self.theta, self.v, self.w, self.curvature,
-            self.accel_long, self.accel_lat, self.w_dot, self.steering
+            self.accel_long, self.accel_lat, self.w_dot, self.steering, self.gear
         )
     }
 }
@@ -686,8 +707,9 @@ impl Trajectory {
     }
 
     /// Every reference signal at 0, dt, 2 dt, ... and t_fin, as float64 arrays keyed t, x, y,
-    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units); on a
-    /// geographic route also lat and lon (deg, WGS84: each sample's x, y converted back).
+    /// theta, v, w, curvature, accel_long, accel_lat, w_dot, steering, s (SI units; v signed,
+    /// negative in reverse), and gear (+1 forward, -1 reverse); on a geographic route also lat
+    /// and lon (deg, WGS84: each sample's x, y converted back).
     fn sample<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyDict>> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(
@@ -705,7 +727,7 @@ impl Trajectory {
             // `samples` walks a TrajectoryCursor (monotone times): the same values as `sample(t)`.
             let it = self.inner.samples(dt);
             let n = it.len();
-            let mut c: [Vec<f64>; 12] = std::array::from_fn(|_| Vec::with_capacity(n));
+            let mut c: [Vec<f64>; 13] = std::array::from_fn(|_| Vec::with_capacity(n));
             for r in it {
                 let v = [
                     r.t,
@@ -720,6 +742,7 @@ impl Trajectory {
                     r.w_dot,
                     r.steering,
                     r.s,
+                    f64::from(r.gear.sign()),
                 ];
                 for (col, x) in c.iter_mut().zip(v) {
                     col.push(x);
@@ -740,6 +763,7 @@ impl Trajectory {
             "w_dot",
             "steering",
             "s",
+            "gear",
         ];
         let geodetic = self.geo.as_ref().map(|g| {
             let (xs, ys) = (&columns[1], &columns[2]);
@@ -775,7 +799,9 @@ impl Trajectory {
         if let Some(g) = &self.geo {
             // The GeoJSON carries the route and its stops; the origin rides with the options.
             options.set_item("origin", (g.origin.lat_deg, g.origin.lon_deg))?;
-            let arg = py.import("json")?.call_method1("loads", (g.to_geojson(),))?;
+            let arg = py
+                .import("json")?
+                .call_method1("loads", (g.to_geojson(),))?;
             let remake = partial.call((plan_fn,), Some(&options))?;
             return Ok((remake, (arg,)));
         }
@@ -783,7 +809,7 @@ impl Trajectory {
         let plain = self
             .route
             .iter()
-            .all(|w| !w.stop && w.speed_max.is_none() && w.name.is_none());
+            .all(|w| !w.stop && w.speed_max.is_none() && w.name.is_none() && !w.reverse);
         if plain {
             return Ok((remake, (rows_to_array(py, &self.waypoints)?,)));
         }
@@ -798,6 +824,7 @@ impl Trajectory {
             d.set_item("dwell_s", w.dwell_s)?;
             d.set_item("name", w.name.clone())?;
             d.set_item("speed_max", w.speed_max)?;
+            d.set_item("reverse", w.reverse)?;
             list.append(d)?;
         }
         Ok((remake, (list.into_any(),)))

@@ -93,8 +93,18 @@ pub struct ComparePath {
     pub name: String,
     /// Whether `name` is a built-in (the scenario then says `builtin = name`).
     pub builtin: bool,
-    /// Waypoints (x m, y m, theta rad).
+    /// Waypoints (x m, y m, theta rad: the body heading).
     pub waypoints: Vec<Pose<f64>>,
+    /// `reverse[i]`: the leg from waypoint i to the next is driven backwards (empty for a
+    /// built-in, which runs forward).
+    pub reverse: Vec<bool>,
+}
+
+impl ComparePath {
+    /// Whether any leg of the path is driven backwards.
+    pub fn drives_backwards(&self) -> bool {
+        self.reverse.iter().any(|&r| r)
+    }
 }
 
 #[derive(Deserialize)]
@@ -103,6 +113,8 @@ struct WaypointRecord {
     y: f64,
     #[serde(default)]
     theta: Option<f64>,
+    #[serde(default)]
+    reverse: bool,
 }
 
 #[derive(Deserialize)]
@@ -120,6 +132,7 @@ impl ComparePath {
                 name: arg.to_string(),
                 builtin: true,
                 waypoints: w,
+                reverse: Vec::new(),
             });
         }
         let path = Path::new(arg);
@@ -158,15 +171,20 @@ impl ComparePath {
             .into_iter()
             .map(|w| cybercar_core::planner::Waypoint {
                 theta: w.theta,
+                reverse: w.reverse,
                 ..cybercar_core::planner::Waypoint::at(w.x, w.y)
             })
             .collect();
-        let waypoints = cybercar_core::planner::pose_waypoints(&free)
+        // The waypoints with their body headings (a reverse on the last waypoint is an error
+        // naming it); the direction of each leg rides with the scenario's waypoints.
+        let waypoints = cybercar_core::planner::body_poses(&free)
             .map_err(|e| SimError::invalid("paths", format!("{arg}: {e}")))?;
+        let reverse: Vec<bool> = free.iter().map(|w| w.reverse).collect();
         Ok(ComparePath {
             name,
             builtin: false,
             waypoints,
+            reverse,
         })
     }
 }
@@ -207,6 +225,15 @@ pub fn scenario(
                 ),
             )
         })?;
+    if path.drives_backwards() && !controller.reverses() {
+        return Err(SimError::invalid(
+            "controllers",
+            format!(
+                "`{kind}` cannot drive backwards, and path `{}` has a leg driven in reverse",
+                path.name
+            ),
+        ));
+    }
     let start = *path
         .waypoints
         .first()
@@ -221,7 +248,19 @@ pub fn scenario(
             waypoints: Some(
                 path.waypoints
                     .iter()
-                    .map(|p| crate::scenario::PathWaypoint::posed(p.x, p.y, p.theta))
+                    .enumerate()
+                    .map(|(i, p)| {
+                        let posed = crate::scenario::PathWaypoint::posed(p.x, p.y, p.theta);
+                        if path.reverse.get(i).copied().unwrap_or(false) {
+                            crate::scenario::PathWaypoint {
+                                reverse: Some(true),
+                                table: true,
+                                ..posed
+                            }
+                        } else {
+                            posed
+                        }
+                    })
                     .collect(),
             ),
             ..PathSpec::default()

@@ -41,7 +41,7 @@ impl Plan {
                 .map(Waypoint::from)
                 .collect(),
         };
-        let poses: Vec<Pose<f64>> = cybercar_core::planner::pose_waypoints(&route)?;
+        let poses: Vec<Pose<f64>> = cybercar_core::planner::body_poses(&route)?;
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);
         let cfg = spec.planner_config(PlannerConfig {
             wheelbase,

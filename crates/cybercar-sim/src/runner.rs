@@ -96,8 +96,9 @@ enum LawChoice<'p> {
 }
 
 crate::row!(
-    /// `/reference` of the car: the virtual car of the trajectory.
-    CarReferenceRow { x, y, theta, v, w, curvature, accel_long, accel_lat, steering }
+    /// `/reference` of the car: the virtual car of the trajectory (v signed; gear +1 forward,
+    /// -1 reverse).
+    CarReferenceRow { x, y, theta, v, w, curvature, accel_long, accel_lat, steering, gear }
 );
 crate::row!(
     /// `/state` of the car: the true state.
@@ -120,8 +121,9 @@ crate::row!(
     AgvReferenceRow { v, phi_dot, phi }
 );
 crate::row!(
-    /// `/reference` of the cascade: the inner loop's references and the trajectory's position.
-    CascadeReferenceRow { v, phi_dot, phi, x, y }
+    /// `/reference` of the cascade: the inner loop's references, the trajectory's position and
+    /// its gear (+1 forward, -1 reverse).
+    CascadeReferenceRow { v, phi_dot, phi, x, y, gear }
 );
 crate::row!(
     /// `/state` of the AGV: the true state and the encoder-based measurement.
@@ -441,7 +443,36 @@ impl<'p> Simulation<'p> {
                     term_names.len(),
                 )
             })?;
-            let cp = control_point(&start_pose, look_ahead);
+            let reverse = plan
+                .trajectory()
+                .segments()
+                .iter()
+                .any(|s| s.gear.is_reverse());
+            let reverses = if user_law {
+                law.reverses()
+            } else {
+                sc.controller.reverses()
+            };
+            if reverse && !reverses {
+                let name = if user_law {
+                    "this car law".to_string()
+                } else {
+                    format!("`{}`", sc.controller.kind())
+                };
+                return Err(SimError::invalid(
+                    "controller.kind",
+                    format!("{name} cannot drive backwards, and the path has a reverse leg"),
+                ));
+            }
+            // The metrics' control point starts in the travel frame of a plan starting in reverse.
+            let cp = if plan.sample(0.0).gear.is_reverse() {
+                control_point(
+                    &cybercar_core::control::travel_pose(&start_pose),
+                    look_ahead,
+                )
+            } else {
+                control_point(&start_pose, look_ahead)
+            };
             // Without measurement noise the law projects the true control point: the metrics
             // reuse its projection (one closest-point search a step, not two).
             let control_point = path_following.then(|| {
@@ -783,6 +814,15 @@ impl CarStep<'_, '_> {
         let (mut ye_rear, mut the_rear) = (None, None);
         let (xe, ye, the) = match self.control_point.as_deref_mut() {
             Some(metric) => {
+                // In reverse the path's tangent is the direction of travel: the control point and
+                // the heading error are the travel frame's (heading + pi, the point behind).
+                let reverse = reference.gear().is_reverse();
+                let (pose, heading_trig) = if reverse {
+                    let (s, c) = plant.heading_trig();
+                    (cybercar_core::control::travel_pose(&pose), (-s, -c))
+                } else {
+                    (pose, plant.heading_trig())
+                };
                 let proj = match metric {
                     // Chosen at build only for a law that has one.
                     ControlPointMetric::Law => self
@@ -791,8 +831,7 @@ impl CarStep<'_, '_> {
                         .copied()
                         .unwrap_or_default(),
                     ControlPointMetric::Own(tr) => {
-                        let cp =
-                            control_point_rotated(&pose, plant.heading_trig(), self.look_ahead);
+                        let cp = control_point_rotated(&pose, heading_trig, self.look_ahead);
                         tr.update(cp.x, cp.y);
                         *tr.last()
                     }
@@ -847,6 +886,7 @@ impl CarStep<'_, '_> {
                 accel_long: r.accel_long,
                 accel_lat: r.accel_lat,
                 steering: reference.steering_at(r.curvature),
+                gear: f64::from(r.gear.sign()),
             });
             log.state.push(CarStateRow {
                 x: pose.x,
@@ -1004,13 +1044,15 @@ impl AgvStep<'_> {
                     command: cmd,
                     errors,
                 } => {
-                    let (rx, ry) = sampled.map_or((0.0, 0.0), |(r, _)| (r.pose.x, r.pose.y));
+                    let (rx, ry, gear) =
+                        sampled.map_or((0.0, 0.0, 1), |(r, _)| (r.pose.x, r.pose.y, r.gear.sign()));
                     reference.push(CascadeReferenceRow {
                         v: out.ref_v,
                         phi_dot: out.ref_phi_dot,
                         phi: out.ref_phi,
                         x: rx,
                         y: ry,
+                        gear: f64::from(gear),
                     });
                     st.push(state);
                     cmd.push(command);

@@ -574,6 +574,7 @@ const BUILTINS: &[(&str, &str)] = &[
         "campus-shuttle",
         include_str!("../scenarios/campus-shuttle.toml"),
     ),
+    ("agv-dock", include_str!("../scenarios/agv-dock.toml")),
 ];
 
 /// Names of the built-in scenarios, in `cybercar list` order.
@@ -1010,6 +1011,37 @@ mod tests {
         // The scenario serialises back to the same two- and three-number arrays.
         let again: Scenario = toml::from_str(&toml::to_string(&sc).unwrap()).unwrap();
         assert_eq!(again.path.unwrap().waypoints.unwrap(), w);
+    }
+
+    #[test]
+    fn a_reversing_waypoint_is_a_table_and_plans_a_reverse_leg() {
+        let base = builtin_source("solea-a").unwrap();
+        let text = base.replace(
+            "builtin = \"solea\"",
+            "waypoints = [{ x = 12.0, y = 3.0, theta = 0.0, reverse = true }, [0.0, 0.0, 0.0]]",
+        );
+        let sc = Scenario::from_toml(&text, "t").expect("a table waypoint");
+        let w = sc.path.as_ref().unwrap().waypoints.clone().unwrap();
+        assert!(w[0].reverse == Some(true) && w[1].reverse.is_none());
+        let plan = crate::plan::Plan::for_scenario(&sc).unwrap().unwrap();
+        let mid = plan.sample(0.5 * plan.duration());
+        assert!(mid.v < 0.0 && mid.gear == cybercar_core::Gear::Reverse);
+        // The reported waypoints carry the body heading.
+        assert_eq!(plan.waypoints()[0], [12.0, 3.0, 0.0]);
+        let again: Scenario = toml::from_str(&toml::to_string(&sc).unwrap()).unwrap();
+        assert_eq!(again.path.unwrap().waypoints.unwrap(), w);
+        // Neither numbers nor a table: what a waypoint is, with the index.
+        let text = base.replace("builtin = \"solea\"", "waypoints = [\"a\", [0.0, 0.0]]");
+        let e = Scenario::from_toml(&text, "t").unwrap_err().to_string();
+        assert!(e.contains("waypoint 0"), "{e}");
+        // Reverse on the last waypoint: an error naming it.
+        let route = "[[0.0, 0.0, 0.0], { x = 8.0, y = 0.0, theta = 0.0, reverse = true }]";
+        let text = base.replace("builtin = \"solea\"", &format!("waypoints = {route}"));
+        let sc = Scenario::from_toml(&text, "t").unwrap();
+        let e = crate::plan::Plan::for_scenario(&sc)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("waypoint 1 is the last and says reverse"), "{e}");
     }
 
     #[test]

@@ -32,7 +32,8 @@ pub struct Waypoint {
     pub x: f64,
     /// y, m.
     pub y: f64,
-    /// The heading, rad; `None`: chosen by the rule of the [module docs](self).
+    /// The heading, rad (the body heading, also on a reverse leg); `None`: chosen by the rule
+    /// of the [module docs](self), along the direction of travel.
     pub theta: Option<f64>,
     /// The vehicle comes to rest here, waits `dwell_s` and goes on (the route splits into legs
     /// here). Default false.
@@ -48,6 +49,9 @@ pub struct Waypoint {
     /// only the planner's `speed_max`).
     #[cfg_attr(feature = "serde", serde(default))]
     pub speed_max: Option<f64>,
+    /// The leg from this waypoint to the next is driven backwards ([`super::legs`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub reverse: bool,
 }
 
 impl Waypoint {

@@ -36,11 +36,12 @@
 use alloc::string::String;
 use alloc::vec::Vec;
 
+use super::legs::split_legs;
 use super::owned::plan_leg;
-use super::{pose_waypoints, PlanError, PlannerConfig, Waypoint};
+use super::{PlanError, PlannerConfig, Waypoint};
 use crate::comfort::ComfortIntegrals;
 use crate::path::Path;
-use crate::reference::Pose;
+use crate::reference::{Gear, Pose};
 use crate::scalar::Real;
 use crate::trajectory::{Leg, SegmentPlan, Stop, Trajectory};
 
@@ -103,42 +104,60 @@ pub fn plan_route<S: Real>(
 ) -> Result<Trajectory<S>, PlanError> {
     config.validate()?;
     check_waypoints(points, config)?;
-    let poses: Vec<Pose<S>> = pose_waypoints(points)?
-        .into_iter()
-        .map(|p| Pose::new(S::from_f64(p.x), S::from_f64(p.y), S::from_f64(p.theta)))
-        .collect();
+    if points.len() > super::MAX_WAYPOINTS {
+        return Err(PlanError::TooManyWaypoints {
+            count: points.len(),
+            max: super::MAX_WAYPOINTS,
+        });
+    }
+    // The single-direction stretches, each with its travel poses (the cusps' headings pinned).
+    let directions = split_legs(points)?;
     let n = points.len();
     let zones: Vec<f64> = points[..n - 1]
         .iter()
         .map(|w| w.speed_max.unwrap_or(f64::INFINITY))
         .collect();
     let has_zones = zones.iter().any(|z| z.is_finite());
-    // Leg boundaries: the first waypoint, every interior stop, the last waypoint.
-    let mut cuts = Vec::with_capacity(n);
-    cuts.push(0);
-    cuts.extend((1..n - 1).filter(|&i| points[i].stop));
-    cuts.push(n - 1);
-    let mut legs = Vec::with_capacity(cuts.len() - 1);
-    for (l, pair) in cuts.windows(2).enumerate() {
-        let (from, to) = (pair[0], pair[1]);
-        let leg_config = if l == 0 {
-            *config
-        } else {
-            PlannerConfig {
-                start_speed: 0.0,
-                start_accel: 0.0,
-                ..*config
+    // Leg boundaries: the ends, every cusp (the stretches' ends) and every interior stop.
+    let mut legs = Vec::new();
+    let mut dwells: Vec<f64> = Vec::new();
+    for d in &directions {
+        let mut cuts = Vec::with_capacity(d.travel.len());
+        cuts.push(d.first);
+        cuts.extend((d.first + 1..d.last()).filter(|&i| points[i].stop));
+        cuts.push(d.last());
+        for pair in cuts.windows(2) {
+            let (from, to) = (pair[0], pair[1]);
+            let leg_config = if from == 0 {
+                *config
+            } else {
+                PlannerConfig {
+                    start_speed: 0.0,
+                    start_accel: 0.0,
+                    ..*config
+                }
+            };
+            let poses: Vec<Pose<S>> = d.travel[from - d.first..=to - d.first]
+                .iter()
+                .map(|p| Pose::new(S::from_f64(p.x), S::from_f64(p.y), S::from_f64(p.theta)))
+                .collect();
+            let leg_zones = has_zones.then(|| &zones[from..to]);
+            let leg = plan_leg(&poses, leg_zones, &leg_config).map_err(|e| on_route(e, from))?;
+            legs.push(if d.gear.is_reverse() {
+                leg.with_gear(Gear::Reverse)
+            } else {
+                leg
+            });
+            if to < n - 1 {
+                // A stop waits its dwell; a cusp that is not a stop turns round at once.
+                dwells.push(if points[to].stop {
+                    points[to].dwell_s
+                } else {
+                    0.0
+                });
             }
-        };
-        let leg_zones = has_zones.then(|| &zones[from..to]);
-        let leg =
-            plan_leg(&poses[from..=to], leg_zones, &leg_config).map_err(|e| on_route(e, from))?;
-        legs.push(leg);
+        }
     }
-    let dwells: Vec<f64> = cuts[1..cuts.len() - 1]
-        .iter()
-        .map(|&i| points[i].dwell_s)
-        .collect();
     let start_dwell = if points[0].stop {
         points[0].dwell_s
     } else {
@@ -161,7 +180,12 @@ pub fn plan_route<S: Real>(
         });
     }
     for mut s in joined.stops().iter().cloned() {
-        s.name = points.get(s.waypoint).and_then(|w| w.name.clone());
+        // Every join is a rest; the route's stops are the ones its waypoints ask for (a cusp
+        // alone is a rest in the legs, not a stop).
+        let Some(w) = points.get(s.waypoint).filter(|w| w.stop) else {
+            continue;
+        };
+        s.name.clone_from(&w.name);
         stops.push(s);
     }
     if points[n - 1].stop {
@@ -283,6 +307,7 @@ fn join_from<S: Real>(
                 to,
                 t_start_s: a.t_start.to_f64(),
                 t_end_s: (b.t_start + b.duration()).to_f64(),
+                reverse: inner.reverse,
             });
         }
         for s in leg.stops() {

@@ -1,5 +1,5 @@
 //! One waypoint of `[path] waypoints`: an array `[x, y]` / `[x, y, theta]`, or an inline table
-//! `{ x = .., y = .., theta = .., stop = true, dwell_s = .., name = "..", speed_max = .. }`
+//! `{ x = .., y = .., theta = .., stop = true, dwell_s = .., name = "..", speed_max = .., reverse = true }`
 //! (every key but x and y optional); serialised back in the form it was given.
 
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
@@ -24,6 +24,8 @@ pub struct PathWaypoint {
     pub name: Option<String>,
     /// The top speed from here to the next waypoint, m/s.
     pub speed_max: Option<f64>,
+    /// The leg from here to the next waypoint is driven backwards (table form only).
+    pub reverse: Option<bool>,
     /// Given as an inline table (serialised back as one), not as an array.
     pub table: bool,
 }
@@ -59,6 +61,7 @@ impl From<&PathWaypoint> for cybercar_core::planner::Waypoint {
             dwell_s: w.dwell_s.unwrap_or(0.0),
             name: w.name.clone(),
             speed_max: w.speed_max,
+            reverse: w.reverse.unwrap_or(false),
         }
     }
 }
@@ -89,12 +92,24 @@ impl Serialize for PathWaypoint {
         if let Some(v) = self.speed_max {
             m.serialize_entry("speed_max", &v)?;
         }
+        if let Some(v) = self.reverse {
+            m.serialize_entry("reverse", &v)?;
+        }
         m.end()
     }
 }
 
 /// The keys of the table form.
-const KEYS: &[&str] = &["x", "y", "theta", "stop", "dwell_s", "name", "speed_max"];
+const KEYS: &[&str] = &[
+    "x",
+    "y",
+    "theta",
+    "stop",
+    "dwell_s",
+    "name",
+    "speed_max",
+    "reverse",
+];
 
 struct WaypointVisitor;
 
@@ -135,6 +150,7 @@ impl<'de> Visitor<'de> for WaypointVisitor {
                 "dwell_s" => w.dwell_s = Some(map.next_value()?),
                 "name" => w.name = Some(map.next_value()?),
                 "speed_max" => w.speed_max = Some(map.next_value()?),
+                "reverse" => w.reverse = Some(map.next_value()?),
                 other => return Err(de::Error::unknown_field(other, KEYS)),
             }
         }
