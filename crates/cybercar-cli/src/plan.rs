@@ -7,7 +7,7 @@ use anyhow::Context;
 use cybercar_core::example::SOLEA_NUNES_2006;
 use cybercar_core::export::{self, BlobScalar};
 use cybercar_core::planner::route::plan_route;
-use cybercar_core::planner::{pose_waypoints, Objective, PlanError, PlannerConfig, Waypoint};
+use cybercar_core::planner::{body_poses, Objective, PlanError, PlannerConfig, Waypoint};
 use cybercar_core::trajectory::{Leg, SegmentSummary, Stop, Trajectory};
 use cybercar_core::Pose;
 use cybercar_sim::geo::{GeoOrigin, GeoRoute};
@@ -239,8 +239,8 @@ impl PlanArgs {
                 geo,
             },
         ) = self.load_waypoints()?;
-        let points = pose_waypoints(&route)
-            .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
+        let points =
+            body_poses(&route).map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         crate::waypoints::check_ranges(&points, &route, self.wheelbase)
             .map_err(|e| InputError::from_display(format!("{source}: {e}")))?;
         let traj = plan_route(&route, &self.config()).map_err(|e| match e {

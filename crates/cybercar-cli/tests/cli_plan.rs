@@ -269,15 +269,46 @@ fn waypoints_without_a_heading_get_the_chord_weighted_tangent_and_the_json_repor
 }
 
 #[test]
-fn a_waypoint_file_that_says_reverse_is_refused_in_one_line() {
+fn a_waypoint_file_with_a_cusp_plans_its_legs_and_refuses_reverse_on_the_last() {
+    // Forward 10 m, then back 8 m and 3 m aside: two legs meeting at rest at waypoint 1.
     let file = scratch(
-        "reverse.json",
-        r#"{"waypoints": [{"x": 12.0, "y": 2.0, "theta": 0.0, "reverse": true}, {"x": 0.0, "y": 0.0, "theta": 0.0}]}"#,
+        "cusp.json",
+        r#"{"waypoints": [{"x": 0.0, "y": 0.0, "theta": 0.0}, {"x": 10.0, "y": 0.0, "reverse": true}, {"x": 2.0, "y": -3.0, "theta": 0.0}]}"#,
+    );
+    let out = cybercar(&["plan", "--waypoints", file.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let legs = doc["legs"].as_array().unwrap();
+    assert_eq!(legs.len(), 2);
+    assert_eq!(
+        (legs[0]["to"].as_u64(), legs[0]["reverse"].as_bool()),
+        (Some(1), Some(false))
+    );
+    assert_eq!(
+        (legs[1]["from"].as_u64(), legs[1]["reverse"].as_bool()),
+        (Some(1), Some(true))
+    );
+    assert_eq!(legs[0]["t_end_s"], legs[1]["t_start_s"]);
+    // The cusp keeps the body heading of the first leg's end (its chord: 0 rad).
+    assert_eq!(doc["waypoints"][1]["theta"].as_f64(), Some(0.0));
+    assert!(doc["stops"].as_array().unwrap().is_empty());
+
+    let file = scratch(
+        "reverse_last.json",
+        r#"{"waypoints": [{"x": 12.0, "y": 2.0, "theta": 0.0}, {"x": 0.0, "y": 0.0, "theta": 0.0, "reverse": true}]}"#,
     );
     let out = cybercar(&["plan", "--waypoints", file.to_str().unwrap(), "--json"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(err.contains("waypoint 0 says reverse"), "{err}");
+    assert!(
+        err.contains("waypoint 1 is the last and says reverse"),
+        "{err}"
+    );
 }

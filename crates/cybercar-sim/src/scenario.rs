@@ -846,7 +846,7 @@ mod tests {
             let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(s.name, name);
         }
-        assert_eq!(builtin_names().count(), 17);
+        assert_eq!(builtin_names().count(), 18);
     }
 
     #[test]
