@@ -10,7 +10,6 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 mod compare;
 mod figures;
 mod list;
-mod mcap_log;
 mod output;
 mod plan;
 mod run;
@@ -18,6 +17,9 @@ mod run_outputs;
 mod sweep;
 mod table4;
 mod waypoints;
+
+/// `--mcap` and `--live`: the run through Foxglove's SDK (the `cybercar-foxglove` crate).
+use cybercar_foxglove as mcap_log;
 
 /// Comfortable trajectory planning and sliding-mode tracking control for cybercars and AGVs.
 #[derive(Parser, Debug)]

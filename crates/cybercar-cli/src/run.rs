@@ -104,7 +104,13 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             out.push_str(&format!("  comfort_class ({axis}): {label}\n"));
         }
     }
-    // One write of the whole output: nothing partial on stdout if formatting failed above.
-    std::io::stdout().lock().write_all(out.as_bytes())?;
+    // One write of the whole output: nothing partial on stdout if formatting failed above. With
+    // an output on stdout (`--mcap -`, `--signals -`) the metrics go to stderr, so that stdout
+    // holds only that file's bytes.
+    if args.outputs.uses_stdout() {
+        std::io::stderr().lock().write_all(out.as_bytes())?;
+    } else {
+        std::io::stdout().lock().write_all(out.as_bytes())?;
+    }
     Ok(())
 }

@@ -1,8 +1,13 @@
-//! The viewing outputs of `cybercar run`: `--mcap FILE`, `--figures DIR`, `--decimate N`,
-//! `--live [--port P] [--speed X]`, and a simulation loop that stops on Ctrl-C (SIGINT) so that
-//! no output is written after it.
+//! The viewing outputs of `cybercar run`: `--mcap FILE`, `--signals FILE`, `--figures DIR`,
+//! `--decimate N`, `--live [--port P] [--speed X]`, and a simulation loop that stops on Ctrl-C
+//! (SIGINT) so that no output is written after it.
+//!
+//! `--mcap -` or `--signals -` (one of them) writes that output to stdout, the bytes the file
+//! would hold; the metrics then go to stderr so that stdout holds only the file.
 
-use std::path::PathBuf;
+use std::fs::File;
+use std::io::{Seek, Write};
+use std::path::{Path, PathBuf};
 
 use cybercar_sim::plan::Plan;
 use cybercar_sim::runner::Simulation;
@@ -14,7 +19,8 @@ use crate::output::{check, interrupt_flag};
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct OutputArgs {
     /// Write the run as an MCAP file that Foxglove opens (protobuf: /tf, /scene, /trail and the
-    /// signal channels /reference, /state, /command, /errors, /controller).
+    /// signal channels /reference, /state, /command, /errors, /controller); `-`: to stdout (the
+    /// metrics then go to stderr).
     #[arg(long, value_name = "FILE")]
     pub mcap: Option<PathBuf>,
     /// Write the papers' figures as PNG files into DIR (created if missing).
@@ -22,7 +28,8 @@ pub struct OutputArgs {
     pub figures: Option<PathBuf>,
     /// Write the run's logged signals as JSON: `{"scenario", "vehicle", "time": [s], "channels":
     /// [{"topic", "fields", "data": [[per field]]}], "planned_path", "waypoints", "metrics"}`
-    /// (every sample, SI units; null where a signal does not apply).
+    /// (every sample, SI units; null where a signal does not apply); `-`: to stdout (the metrics
+    /// then go to stderr).
     #[arg(long, value_name = "FILE")]
     pub signals: Option<PathBuf>,
     /// Keep every N-th logged sample (and the last) in the MCAP file and the live view.
@@ -40,6 +47,25 @@ pub struct OutputArgs {
     #[arg(long, value_name = "X", default_value_t = 1.0, requires = "live",
           value_parser = parse_speed)]
     pub speed: f64,
+}
+
+/// The path that names stdout.
+const STDOUT: &str = "-";
+
+/// Whether `path` is `-` (stdout).
+fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == STDOUT
+}
+
+impl OutputArgs {
+    /// Whether an output goes to stdout (`--mcap -` or `--signals -`): the metrics then go to
+    /// stderr.
+    pub fn uses_stdout(&self) -> bool {
+        [&self.mcap, &self.signals]
+            .into_iter()
+            .flatten()
+            .any(|p| is_stdout(p))
+    }
 }
 
 /// `--speed`: a finite number >= 0.
@@ -88,13 +114,13 @@ fn figure_error(dir: &std::path::Path, e: crate::figures::FigureError) -> anyhow
 }
 
 /// As [`figure_error`], for `--mcap`.
-fn mcap_error(path: &std::path::Path, e: crate::mcap_log::McapLogError) -> anyhow::Error {
+fn mcap_error(path: &Path, e: crate::mcap_log::McapLogError) -> anyhow::Error {
     use crate::mcap_log::McapLogError;
     match e {
-        McapLogError::Output(_) => {
+        McapLogError::NotAFile { .. } | McapLogError::File { .. } => {
             crate::InputError::from_display(format!("--mcap {}: {e}", path.display()))
         }
-        McapLogError::Interrupted(i) => anyhow::Error::new(i),
+        McapLogError::Interrupted(_) => anyhow::Error::new(crate::output::Interrupted),
         e => anyhow::Error::new(e).context(format!("--mcap {}", path.display())),
     }
 }
@@ -103,8 +129,10 @@ fn mcap_error(path: &std::path::Path, e: crate::mcap_log::McapLogError) -> anyho
 fn live_error(e: crate::mcap_log::live::LiveError) -> anyhow::Error {
     use crate::mcap_log::live::LiveError;
     match e {
-        LiveError::Bind { .. } | LiveError::Speed(_) => crate::InputError::from_display(e),
-        LiveError::Interrupted(i) => anyhow::Error::new(i),
+        LiveError::Bind { .. } | LiveError::Speed(_) => {
+            crate::InputError::from_display(format!("--live: {e}"))
+        }
+        LiveError::Interrupted(_) => anyhow::Error::new(crate::output::Interrupted),
         LiveError::Log(e) => anyhow::Error::new(e).context("--live"),
     }
 }
@@ -118,15 +146,16 @@ fn serve_live(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
         ..Default::default()
     };
     let run = live::prepare(log, &opts).map_err(|e| anyhow::Error::new(e).context("--live"))?;
-    let s = live::serve(
+    let server = live::LiveServer::start(
         &run,
         &live::LiveOptions {
             port: args.port,
             speed: args.speed,
         },
-        interrupt_flag(),
     )
     .map_err(live_error)?;
+    eprintln!("{}", server.banner());
+    let s = server.run(interrupt_flag()).map_err(live_error)?;
     eprintln!(
         "live view on port {}: {} messages in {:.3} s",
         s.port, s.messages, s.wall_s
@@ -134,28 +163,94 @@ fn serve_live(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The run log as JSON in a temporary file next to `path`, renamed onto it by the caller.
-fn write_signals(
-    path: &std::path::Path,
-    log: &RunLog,
-) -> anyhow::Result<crate::output::AtomicFile> {
-    use std::io::Write;
+/// An output written completely before it appears: a file under a temporary name, or the bytes
+/// for stdout in an anonymous temporary file (nothing reaches stdout unless every output is
+/// complete).
+enum Staged {
+    /// Renamed onto its target by `commit`.
+    File(crate::output::AtomicFile),
+    /// Copied to stdout after every file is in place.
+    Stdout(File),
+}
+
+impl Staged {
+    /// Where `path` goes: `-` is stdout.
+    fn create(path: &Path) -> Result<Self, String> {
+        if is_stdout(path) {
+            tempfile::tempfile()
+                .map(Staged::Stdout)
+                .map_err(|e| format!("cannot create a temporary file: {e}"))
+        } else {
+            crate::output::AtomicFile::create(path)
+                .map(Staged::File)
+                .map_err(|e| e.to_string())
+        }
+    }
+
+    /// The open file to write into.
+    fn file(&self) -> &File {
+        match self {
+            Staged::File(f) => f.file(),
+            Staged::Stdout(f) => f,
+        }
+    }
+}
+
+/// The run log as JSON, staged for `path` (a temporary file next to it, or for stdout).
+fn write_signals(path: &Path, log: &RunLog) -> anyhow::Result<Staged> {
     let input = |e: &dyn std::fmt::Display| {
         crate::InputError::from_display(format!("--signals {}: {e}", path.display()))
     };
-    let file = crate::output::AtomicFile::create(path).map_err(|e| input(&e))?;
-    let mut w = std::io::BufWriter::new(file.file());
+    let staged = Staged::create(path).map_err(|e| input(&e))?;
+    let mut w = std::io::BufWriter::new(staged.file());
     serde_json::to_writer(&mut w, log).map_err(|e| input(&e))?;
     w.write_all(b"\n").map_err(|e| input(&e))?;
     w.flush().map_err(|e| input(&e))?;
     drop(w);
-    Ok(file)
+    Ok(staged)
+}
+
+/// The run as MCAP ([`crate::mcap_log::write_mcap`]), staged for `path`.
+fn write_mcap(
+    path: &Path,
+    log: &RunLog,
+    opts: &crate::mcap_log::McapOptions,
+) -> anyhow::Result<(Staged, crate::mcap_log::McapSummary)> {
+    let staged = Staged::create(path)
+        .map_err(|e| crate::InputError::from_display(format!("--mcap {}: {e}", path.display())))?;
+    let sink = staged
+        .file()
+        .try_clone()
+        .map_err(|e| anyhow::Error::new(e).context(format!("--mcap {}", path.display())))?;
+    let (_, summary) =
+        crate::mcap_log::write_mcap(log, std::io::BufWriter::new(sink), opts, interrupt_flag())
+            .map_err(|e| mcap_error(path, e))?;
+    Ok((staged, summary))
+}
+
+/// Copies a staged stdout output to stdout.
+fn copy_to_stdout(flag: &str, mut file: File) -> anyhow::Result<()> {
+    let fail = |e: std::io::Error| {
+        crate::InputError::from_display(format!("{flag} -: writing to stdout: {e}"))
+    };
+    file.rewind().map_err(fail)?;
+    let mut out = std::io::stdout().lock();
+    std::io::copy(&mut file, &mut out).map_err(fail)?;
+    out.flush().map_err(fail)
 }
 
 /// Writes the outputs asked for; all are complete or none is written (the figures are rendered
-/// before the live view and the MCAP file, and renamed into place after them). Reports them on
-/// stderr.
+/// before the live view and the MCAP file, and renamed into place after them; an output for
+/// stdout is copied there last). Reports them on stderr.
 pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
+    if [&args.mcap, &args.signals]
+        .into_iter()
+        .all(|p| p.as_deref().is_some_and(is_stdout))
+    {
+        return Err(crate::InputError::from_display(
+            "--mcap - and --signals -: only one output can go to stdout",
+        ));
+    }
     let flag = interrupt_flag();
     let figures = match &args.figures {
         Some(dir) => {
@@ -173,46 +268,81 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
         Some(path) => Some((path, write_signals(path, log)?)),
         None => None,
     };
-    let mut mcap_written = None;
-    if let Some(path) = &args.mcap {
-        let opts = crate::mcap_log::McapOptions {
-            decimate: args.decimate as usize,
-            ..Default::default()
-        };
-        let s = crate::mcap_log::write_run_mcap(log, path, &opts, flag)
-            .map_err(|e| mcap_error(path, e))?;
-        mcap_written = Some(s);
-    }
-    if let Some((path, pending)) = signals {
-        if let Err(e) = pending.commit() {
-            if let Some(s) = &mcap_written {
-                // Best effort: the signals error is the one worth reporting.
-                let _ = std::fs::remove_file(&s.path);
-            }
-            return Err(crate::InputError::from_display(format!(
-                "--signals {}: {e}",
-                path.display()
-            )));
+    let mcap = match &args.mcap {
+        Some(path) => {
+            let opts = crate::mcap_log::McapOptions {
+                decimate: args.decimate as usize,
+                ..Default::default()
+            };
+            let (staged, summary) = write_mcap(path, log, &opts)?;
+            Some((path, staged, summary))
         }
-        eprintln!("wrote {}", path.display());
+        None => None,
+    };
+    // The files in place, the MCAP file first; a later failure removes it again.
+    let mut stdout = None;
+    let mut mcap_file = None;
+    let mut mcap_written = None;
+    if let Some((path, staged, summary)) = mcap {
+        match staged {
+            Staged::File(f) => {
+                mcap_file = Some(f.commit().map_err(|e| {
+                    crate::InputError::from_display(format!("--mcap {}: {e}", path.display()))
+                })?);
+            }
+            Staged::Stdout(f) => stdout = Some(("--mcap", f)),
+        }
+        mcap_written = Some((path, summary));
+    }
+    let remove_mcap = || {
+        if let Some(p) = &mcap_file {
+            // Best effort: the later error is the one worth reporting.
+            let _ = std::fs::remove_file(p);
+        }
+    };
+    let mut signals_written = None;
+    if let Some((path, staged)) = signals {
+        match staged {
+            Staged::File(f) => {
+                if let Err(e) = f.commit() {
+                    remove_mcap();
+                    return Err(crate::InputError::from_display(format!(
+                        "--signals {}: {e}",
+                        path.display()
+                    )));
+                }
+            }
+            Staged::Stdout(f) => stdout = Some(("--signals", f)),
+        }
+        signals_written = Some(path);
     }
     let figures_written = match figures {
         Some((dir, pending)) => match pending.commit() {
             Ok(written) => Some((dir, written)),
             Err(e) => {
-                if let Some(s) = &mcap_written {
-                    // Best effort: the figure error is the one worth reporting.
-                    let _ = std::fs::remove_file(&s.path);
-                }
+                remove_mcap();
                 return Err(figure_error(dir, e));
             }
         },
         None => None,
     };
-    if let Some(s) = mcap_written {
+    if let Some((flag_name, f)) = stdout {
+        copy_to_stdout(flag_name, f)?;
+    }
+    let shown = |p: &Path| {
+        if is_stdout(p) {
+            "stdout".to_string()
+        } else {
+            p.display().to_string()
+        }
+    };
+    if let Some(path) = signals_written {
+        eprintln!("wrote {}", shown(path));
+    }
+    if let Some((path, s)) = mcap_written {
         eprintln!(
             "wrote {}: {} messages, {} samples, t = {:.3} .. {:.3} s",
-            s.path.display(),
+            shown(path),
             s.messages,
             s.samples,
             s.time_range_ns.0 as f64 * 1e-9,

@@ -1,6 +1,6 @@
 //! Figures from synthetic run logs: which files, their size, and that they decode as PNGs.
 use super::*;
-use crate::mcap_log::tests::synthetic_log;
+use crate::mcap_log::synthetic::synthetic_log;
 use cybercar_sim::Channel;
 use std::sync::atomic::Ordering;
 

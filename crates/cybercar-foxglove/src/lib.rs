@@ -1,5 +1,7 @@
-//! `--mcap FILE` and `--live`: a run through Foxglove's SDK, as an MCAP file that Foxglove opens
-//! with no set-up, or served live over Foxglove's WebSocket protocol ([`live`]).
+//! A cybercar run through Foxglove's SDK: an MCAP file that Foxglove opens with no set-up
+//! ([`write_run_mcap`], [`write_mcap`]), or served live over Foxglove's WebSocket protocol
+//! ([`live`]). The CLI (`run --mcap`, `--live`) and the Python bindings (`simulate(..., mcap=,
+//! live=)`) both use it; the core and the simulator do not depend on it.
 //!
 //! Channels (protobuf messages and schemas; `log_time` = `publish_time` = simulated time in ns):
 //! - `/tf` (`foxglove.FrameTransform`): `world` -> `base_link`, one per kept sample;
@@ -13,25 +15,38 @@
 //!   log's field names, SI units), its schema built at run time ([`messages::SignalSchema`]), for
 //!   the Plot panel.
 //!
-//! `--decimate N` keeps every N-th sample (and the last) on `/tf` and the signal channels.
-//! The file is written under a temporary name and renamed once the writer has closed it without
-//! error; an I/O error anywhere in the writing fails the run and leaves nothing.
+//! `decimate` = N keeps every N-th sample (and the last) on `/tf` and the signal channels.
+//! [`write_run_mcap`] writes the file under a temporary name and renames it once the writer has
+//! closed it without error; an I/O error anywhere in the writing fails the run and leaves nothing.
 
 pub mod live;
 pub mod messages;
+pub mod synthetic;
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use cybercar_sim::{RunLog, VehicleKind};
 use foxglove::messages::{FrameTransform, Pose, PosesInFrame, SceneUpdate};
 use foxglove::{Channel, Context, McapCompression, McapWriteOptions, PartialMetadata, RawChannel};
 
-use crate::output::{check, AtomicFile, Interrupted, OutputError};
+/// The work was stopped (the caller's cancel flag was raised) before its output was complete;
+/// nothing was written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("interrupted: no output written")]
+pub struct Interrupted;
+
+/// `Err(Interrupted)` once `flag` is raised.
+pub fn check(flag: &AtomicBool) -> Result<(), Interrupted> {
+    if flag.load(Ordering::Relaxed) {
+        Err(Interrupted)
+    } else {
+        Ok(())
+    }
+}
 
 /// How much of a run goes into the file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,8 +70,6 @@ impl Default for McapOptions {
 /// What was written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct McapSummary {
-    /// The file written.
-    pub path: PathBuf,
     /// Samples kept after decimation (messages per signal channel and on `/tf`).
     pub samples: usize,
     /// Messages on `/trail`.
@@ -132,16 +145,28 @@ pub enum McapLogError {
     /// The log does not fit the contract.
     #[error(transparent)]
     Log(#[from] LogError),
-    /// Creating or committing the file.
-    #[error(transparent)]
-    Output(#[from] OutputError),
+    /// The target exists and is not a regular file (a directory, a FIFO, a device): it is never
+    /// replaced.
+    #[error("{path} exists and is not a regular file: not replaced")]
+    NotAFile {
+        /// The target path.
+        path: PathBuf,
+    },
+    /// Creating the temporary file next to the target, or renaming it onto the target.
+    #[error("cannot write {path}: {source}")]
+    File {
+        /// The target path.
+        path: PathBuf,
+        /// Cause.
+        source: io::Error,
+    },
     /// The SDK's MCAP writer.
     #[error("MCAP writer: {0}")]
     Mcap(#[from] foxglove::FoxgloveError),
     /// Writing bytes.
     #[error("writing MCAP: {0}")]
     Io(#[from] std::io::Error),
-    /// SIGINT arrived while writing.
+    /// The cancel flag was raised while writing.
     #[error(transparent)]
     Interrupted(#[from] Interrupted),
 }
@@ -408,24 +433,9 @@ impl<W: Seek> Seek for Latch<W> {
 /// How often the writer polls the interrupt flag, in samples.
 const CANCEL_POLL: usize = 1024;
 
-/// Writes `log` to `target` as MCAP through the SDK's writer (zstd chunks). On any error, or when
-/// `cancel` is raised, the temporary file is removed and nothing appears at `target`.
-pub fn write_run_mcap(
-    log: &RunLog,
-    target: &Path,
-    opts: &McapOptions,
-    cancel: &AtomicBool,
-) -> Result<McapSummary, McapLogError> {
-    let run = Prepared::new(log, opts)?;
-    check(cancel)?;
-    let file = AtomicFile::create(target)?;
-    let error = Arc::new(Mutex::new(None));
-    let sink: Latch<BufWriter<File>> = Latch {
-        inner: BufWriter::new(file.file().try_clone()?),
-        error: Arc::clone(&error),
-    };
-    let ctx = Context::new();
-    let options = McapWriteOptions::new()
+/// The SDK writer's options: chunked, zstd level 1, one thread.
+fn write_options() -> McapWriteOptions {
+    McapWriteOptions::new()
         .compression(Some(McapCompression::Zstd))
         .chunk_size(Some(McapWriteOptions::DEFAULT_CHUNK_SIZE))
         // zstd level 1: on solea-a 12% less CPU than the default level 3 for a file 1.4% larger
@@ -434,8 +444,28 @@ pub fn write_run_mcap(
         // One thread: zstd's worker pool locks a mutex for every record streamed into it, which
         // cost more than it saved on solea-a's 86 127 small messages.
         .compression_threads(0)
-        .use_chunks(true);
-    let writer = ctx.mcap_writer_with_options(options).create(sink)?;
+        .use_chunks(true)
+}
+
+/// Writes `log` as MCAP through the SDK's writer (zstd chunks) into `sink`, from its current
+/// position; returns the sink (flushed) and what was written. Polls `cancel` and stops with
+/// [`McapLogError::Interrupted`] once it is raised; after any error the sink holds a partial
+/// file, which the caller discards.
+pub fn write_mcap<W: Write + Seek + Send + 'static>(
+    log: &RunLog,
+    sink: W,
+    opts: &McapOptions,
+    cancel: &AtomicBool,
+) -> Result<(W, McapSummary), McapLogError> {
+    let run = Prepared::new(log, opts)?;
+    check(cancel)?;
+    let error = Arc::new(Mutex::new(None));
+    let sink = Latch {
+        inner: sink,
+        error: Arc::clone(&error),
+    };
+    let ctx = Context::new();
+    let writer = ctx.mcap_writer_with_options(write_options()).create(sink)?;
     let channels = RunChannels::new(&ctx, &run)?;
     publish(&run, &channels, |j, _| {
         if j % CANCEL_POLL == 0 {
@@ -458,19 +488,65 @@ pub fn write_run_mcap(
     meta.insert("decimate".to_string(), opts.decimate.to_string());
     writer.write_metadata("cybercar.run", meta)?;
     check(cancel)?;
-    let sink = writer.close()?;
-    sink.inner.into_inner().map_err(|e| e.into_error())?;
+    let mut sink = writer.close()?;
+    sink.flush()?;
     if let Some(e) = error.lock().unwrap_or_else(|p| p.into_inner()).take() {
         return Err(McapLogError::Io(e));
     }
-    let path = file.commit()?;
-    Ok(McapSummary {
-        path,
-        samples: run.kept.len(),
-        trail_messages: run.trail_at.len(),
-        messages: run.message_count(),
-        time_range_ns: (run.first_ns(), run.last_ns()),
-    })
+    Ok((
+        sink.inner,
+        McapSummary {
+            samples: run.kept.len(),
+            trail_messages: run.trail_at.len(),
+            messages: run.message_count(),
+            time_range_ns: (run.first_ns(), run.last_ns()),
+        },
+    ))
+}
+
+/// Writes `log` to the file `target` as MCAP ([`write_mcap`]), under a hidden temporary name in
+/// the same directory, renamed onto `target` once complete. On any error, or when `cancel` is
+/// raised, the temporary file is removed and nothing appears at `target`; a `target` that exists
+/// and is not a regular file is refused, never replaced.
+pub fn write_run_mcap(
+    log: &RunLog,
+    target: &Path,
+    opts: &McapOptions,
+    cancel: &AtomicBool,
+) -> Result<McapSummary, McapLogError> {
+    if let Ok(meta) = std::fs::metadata(target) {
+        if !meta.is_file() {
+            return Err(McapLogError::NotAFile {
+                path: target.to_path_buf(),
+            });
+        }
+    }
+    let file_error = |source: io::Error| McapLogError::File {
+        path: target.to_path_buf(),
+        source,
+    };
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut builder = tempfile::Builder::new();
+    // A fixed-length temporary name (fits NAME_MAX whatever the target's name); an ordinary
+    // file once renamed (0644 less the umask), not the temporary file's private 0600.
+    builder.prefix(".cybercar-").suffix(".mcap.tmp");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    let tmp = builder.tempfile_in(dir).map_err(file_error)?;
+    let sink = BufWriter::new(tmp.as_file().try_clone().map_err(file_error)?);
+    let (sink, summary) = write_mcap(log, sink, opts, cancel)?;
+    sink.into_inner()
+        .map_err(|e| e.into_error())?
+        .sync_all()
+        .map_err(file_error)?;
+    tmp.persist(target).map_err(|e| file_error(e.error))?;
+    Ok(summary)
 }
 
 #[cfg(test)]
