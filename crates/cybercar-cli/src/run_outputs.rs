@@ -331,7 +331,7 @@ pub fn write(args: &OutputArgs, log: &RunLog) -> anyhow::Result<()> {
     }
     let shown = |p: &Path| {
         if is_stdout(p) {
-            "stdout".to_string()
+            "- (stdout)".to_string()
         } else {
             p.display().to_string()
         }

@@ -116,6 +116,8 @@ fn sleep_until(until: Instant, cancel: &AtomicBool) -> Result<(), Interrupted> {
 pub struct LiveServer<'r, 'a> {
     run: &'r Prepared<'a>,
     speed: f64,
+    /// The context the channels live in: dropping it would close them.
+    ctx: Arc<Context>,
     channels: RunChannels,
     server: foxglove::WebSocketServerHandle,
     subscribed: Arc<AtomicBool>,
@@ -165,6 +167,7 @@ impl<'r, 'a> LiveServer<'r, 'a> {
         Ok(LiveServer {
             run,
             speed: opts.speed,
+            ctx,
             channels,
             server,
             subscribed,
@@ -199,6 +202,7 @@ impl<'r, 'a> LiveServer<'r, 'a> {
         let LiveServer {
             run,
             speed,
+            ctx,
             channels,
             server,
             subscribed,
@@ -237,6 +241,7 @@ impl<'r, 'a> LiveServer<'r, 'a> {
             Ok::<_, Interrupted>(wall_s)
         })();
         server.stop().wait_blocking();
+        drop(ctx);
         let wall_s = result?;
         Ok(LiveSummary {
             port,

@@ -7,7 +7,7 @@
 use std::any::Any;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -23,6 +23,8 @@ pub enum Failure {
     Config(String),
     /// A run failed for a reason that is not the input's (e.g. I/O).
     Simulation(String),
+    /// The live view cannot listen on its port (in use, or not ours to bind).
+    LiveView(String),
     /// A bug: a Rust panic caught at the boundary.
     Internal(String),
 }
@@ -34,6 +36,7 @@ struct Classes {
     scenario: Py<PyType>,
     config: Py<PyType>,
     simulation: Py<PyType>,
+    live_view: Py<PyType>,
 }
 
 static CLASSES: PyOnceLock<Classes> = PyOnceLock::new();
@@ -93,6 +96,16 @@ fn classes(py: Python<'_>) -> PyResult<&Classes> {
                 "A run failed for a reason that is not its input's (e.g. an unreadable file).",
                 false,
             )?,
+            live_view: new_class(
+                py,
+                "LiveViewError",
+                "The live view cannot listen on its port (in use, or not ours to bind); also an \
+                 OSError.",
+                vec![
+                    base.bind(py).clone().into_any(),
+                    py.get_type::<PyOSError>().into_any(),
+                ],
+            )?,
             base,
         })
     })
@@ -107,6 +120,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", c.scenario.bind(py))?;
     m.add("ConfigError", c.config.bind(py))?;
     m.add("SimulationError", c.simulation.bind(py))?;
+    m.add("LiveViewError", c.live_view.bind(py))?;
     Ok(())
 }
 
@@ -122,6 +136,7 @@ impl Failure {
             Failure::Scenario(m) => (&c.scenario, m),
             Failure::Config(m) => (&c.config, m),
             Failure::Simulation(m) => (&c.simulation, m),
+            Failure::LiveView(m) => (&c.live_view, m),
             Failure::Internal(m) => (&c.base, format!("internal error (please report): {m}")),
         };
         PyErr::from_type(class.bind(py).clone(), msg)

@@ -31,6 +31,7 @@ fn _cybercar(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_scenario_toml, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_scenario_with, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::run_scenario_outputs, m)?)?;
     m.add_class::<custom::CarState>()?;
     m.add_class::<custom::AgvState>()?;
     m.add_class::<custom::AgvReference>()?;

@@ -175,3 +175,140 @@ pub fn scenario<'py>(py: Python<'py>, name: &Bound<'py, PyAny>) -> PyResult<Boun
     })?;
     json_to_py(py, &v)
 }
+
+/// How often the thread that waits for the live view looks for Ctrl-C (Python's signal
+/// handlers run only on the main thread, holding the GIL).
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// The Python class of a live view's failure.
+fn live_failure(e: cybercar_foxglove::live::LiveError) -> Failure {
+    use cybercar_foxglove::live::LiveError;
+    match e {
+        LiveError::Bind { .. } => Failure::LiveView(format!("live view: {e}")),
+        LiveError::Speed(_) => Failure::Config(e.to_string()),
+        LiveError::Interrupted(_) => Failure::Simulation(format!("live view: {e}")),
+        LiveError::Log(e) => Failure::Simulation(format!("live view: {e}")),
+    }
+}
+
+/// Serves `log` live on 127.0.0.1:`port` at `speed` x real time; calls `on_live(url, banner)`
+/// once the port is bound. Returns when the run has been published, or raises the
+/// `KeyboardInterrupt` (any exception a signal handler raises) after stopping the server. The
+/// GIL is released while serving, and taken back every [`SIGNAL_POLL`] to run signal handlers.
+fn serve_live(
+    py: Python<'_>,
+    log: &RunLog,
+    opts: &cybercar_foxglove::McapOptions,
+    live: &cybercar_foxglove::live::LiveOptions,
+    on_live: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    use cybercar_foxglove::live::{prepare, LiveServer};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let run = prepare(log, opts)
+        .map_err(|e| Failure::Simulation(format!("live view: {e}")).into_pyerr(py))?;
+    let server = detached(py, || LiveServer::start(&run, live).map_err(live_failure))?;
+    if let Some(f) = on_live {
+        f.call1((server.url(), server.banner()))?;
+    }
+    let cancel = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let serving = scope.spawn(|| server.run(&cancel));
+        loop {
+            let finished = py.detach(|| {
+                let until = std::time::Instant::now() + SIGNAL_POLL;
+                while !serving.is_finished() && std::time::Instant::now() < until {
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+                serving.is_finished()
+            });
+            if finished {
+                break;
+            }
+            if let Err(interrupt) = py.check_signals() {
+                cancel.store(true, Ordering::SeqCst);
+                // The server stops within its poll interval; its result is the interrupt's.
+                let _ = py.detach(|| serving.join());
+                return Err(interrupt);
+            }
+        }
+        match serving.join() {
+            Ok(r) => r.map(|_| ()).map_err(|e| live_failure(e).into_pyerr(py)),
+            Err(_) => {
+                Err(Failure::Internal("the live view's thread panicked".into()).into_pyerr(py))
+            }
+        }
+    })
+}
+
+/// Runs a scenario as `run_scenario` (or, with `controller`, `run_scenario_with`) does, then
+/// serves it live (`live`: on 127.0.0.1:`port` at `speed` x real time, 0 as fast as clients
+/// take it) and writes it as MCAP (`mcap`: a path), with every `decimate`-th sample; returns
+/// the run log as plain data.
+#[pyfunction]
+#[pyo3(signature = (scenario, seed = None, controller = None, *, mcap = None, live = false,
+                    port = 8765, speed = 1.0, decimate = 1, on_live = None))]
+pub fn run_scenario_outputs<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    seed: Option<&Bound<'py, PyAny>>,
+    controller: Option<&Bound<'py, PyAny>>,
+    mcap: Option<std::path::PathBuf>,
+    live: bool,
+    port: i64,
+    speed: f64,
+    decimate: i64,
+    on_live: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let port = u16::try_from(port).map_err(|_| {
+        Failure::Config(format!(
+            "port {port}: must be in 0..=65535 (0: any free port)"
+        ))
+        .into_pyerr(py)
+    })?;
+    if !speed.is_finite() || speed < 0.0 {
+        return Err(Failure::Config(format!(
+            "speed {speed}: must be a finite number >= 0 (0: as fast as clients take it)"
+        ))
+        .into_pyerr(py));
+    }
+    let decimate = usize::try_from(decimate)
+        .ok()
+        .filter(|&d| d >= 1)
+        .ok_or_else(|| {
+            Failure::Config(format!("decimate {decimate}: must be an integer >= 1")).into_pyerr(py)
+        })?;
+    let seed = seed_from(py, seed)?;
+    let source = source_from(py, scenario)?;
+    let controller = controller.filter(|c| !c.is_none());
+    let mut sc = detached(py, move || load(source).map_err(failure))?;
+    if let Some(s) = seed {
+        sc.seed = s;
+    }
+    let mut log = match controller {
+        Some(c) => crate::custom::run(py, &sc, c)?,
+        None => {
+            let sc = &sc;
+            detached(py, move || runner::run(sc).map_err(failure))?
+        }
+    };
+    let opts = cybercar_foxglove::McapOptions {
+        decimate,
+        ..Default::default()
+    };
+    if live {
+        let live = cybercar_foxglove::live::LiveOptions { port, speed };
+        serve_live(py, &log, &opts, &live, on_live)?;
+    }
+    if let Some(path) = mcap {
+        let log = &log;
+        detached(py, move || {
+            let never = std::sync::atomic::AtomicBool::new(false);
+            cybercar_foxglove::write_run_mcap(log, &path, &opts, &never)
+                .map_err(|e| Failure::Simulation(format!("mcap {}: {e}", path.display())))
+        })?;
+    }
+    null_non_finite(&mut log);
+    let out = runlog_to_dict(py, log)?;
+    out.set_item("seed", sc.seed)?;
+    Ok(out)
+}

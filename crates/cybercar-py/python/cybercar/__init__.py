@@ -28,6 +28,7 @@ Errors are :class:`CybercarError` subclasses; those caused by the input (:class:
 from ._cybercar import (
     ConfigError,
     CybercarError,
+    LiveViewError,
     PathPoint,
     PlanError,
     RefSample,
@@ -62,6 +63,7 @@ __all__ = [
     "CarState",
     "ConfigError",
     "CybercarError",
+    "LiveViewError",
     "PathPoint",
     "PlanError",
     "RefSample",

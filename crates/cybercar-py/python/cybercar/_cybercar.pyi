@@ -1,7 +1,7 @@
 """Type stubs of the extension module (checked against the build by mypy.stubtest)."""
 
 import os
-from typing import Any, ClassVar, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
+from typing import Any, Callable, ClassVar, Dict, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 from typing_extensions import Self, disjoint_base
 
@@ -15,6 +15,7 @@ __all__ = [
     "ScenarioError",
     "ConfigError",
     "SimulationError",
+    "LiveViewError",
     "plan",
     "planner_defaults",
     "example_waypoints",
@@ -24,6 +25,7 @@ __all__ = [
     "run_scenario",
     "run_scenario_toml",
     "run_scenario_with",
+    "run_scenario_outputs",
     "CarState",
     "AgvState",
     "AgvReference",
@@ -41,6 +43,7 @@ class PlanError(CybercarError, ValueError): ...
 class ScenarioError(CybercarError, ValueError): ...
 class ConfigError(CybercarError, ValueError): ...
 class SimulationError(CybercarError): ...
+class LiveViewError(CybercarError, OSError): ...
 
 _WaypointsLike = Union[Sequence[Mapping[str, Optional[float]]], npt.ArrayLike]
 
@@ -56,6 +59,18 @@ def run_scenario(scenario: _ScenarioLike, seed: Optional[int] = None) -> Dict[st
 def run_scenario_toml(text: str, origin: str, seed: Optional[int] = None) -> Dict[str, Any]: ...
 def run_scenario_with(
     scenario: _ScenarioLike, controller: Any, seed: Optional[int] = None
+) -> Dict[str, Any]: ...
+def run_scenario_outputs(
+    scenario: _ScenarioLike,
+    seed: Optional[int] = None,
+    controller: Any = None,
+    *,
+    mcap: Union[None, str, "os.PathLike[str]"] = None,
+    live: bool = False,
+    port: int = 8765,
+    speed: float = 1.0,
+    decimate: int = 1,
+    on_live: Optional[Callable[[str, str], object]] = None,
 ) -> Dict[str, Any]: ...
 @final
 class CarState:

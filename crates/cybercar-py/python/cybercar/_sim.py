@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import logging
 import os
+import sys
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Protocol, Sequence, Tuple, Union
@@ -114,11 +116,25 @@ class AgvController(Protocol):
     ) -> StepResult: ...
 
 
+_log = logging.getLogger("cybercar")
+
+
+def _announce_live(url: str, banner: str) -> None:
+    # On stderr for a terminal or a notebook, and to the `cybercar` logger for applications.
+    print(banner, file=sys.stderr, flush=True)
+    _log.info("live view: %s", url)
+
+
 def simulate(
     scenario: Scenario,
     seed: Optional[int] = None,
     *,
     controller: Union[None, CarController, AgvController] = None,
+    mcap: Union[None, str, "os.PathLike[str]"] = None,
+    live: bool = False,
+    port: int = 8765,
+    speed: float = 1.0,
+    decimate: int = 1,
 ) -> SimulationResult:
     """Runs a scenario, as ``cybercar run SCENARIO [--seed N]`` does.
 
@@ -137,7 +153,33 @@ def simulate(
     Raises :class:`ScenarioError` for an unknown name or a malformed file or dict (or a
     ``controller`` whose ``vehicle`` is not the scenario's), :class:`PlanError` for a path the planner rejects,
     :class:`ConfigError` for invalid gains, ``TypeError`` for a ``controller`` without ``step``.
+
+    ``mcap=PATH`` also writes the run as an MCAP file for Foxglove (``cybercar run --mcap``'s
+    channels; written under a temporary name and renamed when complete). ``live=True`` serves the
+    run over Foxglove's WebSocket protocol on ``ws://127.0.0.1:PORT`` (``port``; 0 picks a free
+    one), as ``cybercar run --live`` does: the URL is printed on stderr (and logged on the
+    ``cybercar`` logger), publishing starts when a client subscribes and goes at ``speed`` x real
+    time (0: as fast as the clients take it), and the call returns the result once the run has
+    been published. The GIL is released while serving; Ctrl-C (``KeyboardInterrupt``) stops the
+    server and propagates. ``decimate`` keeps every N-th sample (and the last) in both. A port in
+    use raises :class:`LiveViewError` (also an ``OSError``) naming it; a bad ``port``, ``speed``
+    or ``decimate`` raises :class:`ConfigError`. The live view is served before the file is
+    written.
     """
+    if mcap is not None or live:
+        return _result(
+            _cybercar.run_scenario_outputs(
+                scenario,
+                seed,
+                controller,
+                mcap=mcap,
+                live=live,
+                port=port,
+                speed=speed,
+                decimate=decimate,
+                on_live=_announce_live,
+            )
+        )
     if controller is not None:
         return _result(_cybercar.run_scenario_with(scenario, controller, seed))
     return _result(_cybercar.run_scenario(scenario, seed))
