@@ -425,3 +425,93 @@ fn signal_schemas_name_the_topic_and_number_the_fields_in_order() {
     assert_eq!(fields, [("timestamp", 1), ("x_e", 2), ("y_e", 3)]);
     assert_eq!(messages::signal_message_name("/a/b"), "A_B");
 }
+
+#[test]
+fn write_mcap_into_memory_gives_the_files_bytes() {
+    let log = synthetic_log(300, 0.01);
+    let flag = AtomicBool::new(false);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let from_file = write_run_mcap(&log, &path, &McapOptions::default(), &flag).unwrap();
+    let (cursor, in_memory) = write_mcap(
+        &log,
+        std::io::Cursor::new(Vec::new()),
+        &McapOptions::default(),
+        &flag,
+    )
+    .unwrap();
+    assert_eq!(in_memory, from_file);
+    assert_eq!(cursor.into_inner(), std::fs::read(&path).unwrap());
+}
+
+#[test]
+fn a_target_that_is_not_a_regular_file_is_refused_not_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let flag = AtomicBool::new(false);
+    for target in [sub.as_path(), Path::new("/dev/null")] {
+        let e = write_run_mcap(
+            &synthetic_log(10, 0.1),
+            target,
+            &McapOptions::default(),
+            &flag,
+        )
+        .unwrap_err();
+        assert!(matches!(e, McapLogError::NotAFile { .. }), "{e}");
+    }
+    assert!(sub.is_dir());
+    assert_eq!(dir_entries(dir.path()), vec!["sub".to_string()]);
+}
+
+#[test]
+fn a_missing_directory_is_a_file_error_naming_the_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("no/such/run.mcap");
+    let e = write_run_mcap(
+        &synthetic_log(10, 0.1),
+        &target,
+        &McapOptions::default(),
+        &AtomicBool::new(false),
+    )
+    .unwrap_err();
+    assert!(matches!(e, McapLogError::File { .. }), "{e}");
+    assert!(e.to_string().contains("no/such/run.mcap"), "{e}");
+}
+
+#[test]
+fn a_port_in_use_is_a_bind_error_naming_it() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port();
+    let log = synthetic_log(10, 0.1);
+    let run = live::prepare(&log, &McapOptions::default()).unwrap();
+    let e = live::LiveServer::start(&run, &live::LiveOptions { port, speed: 1.0 })
+        .err()
+        .unwrap();
+    assert!(
+        matches!(e, live::LiveError::Bind { port: p, .. } if p == port),
+        "{e}"
+    );
+    assert!(e.to_string().contains(&format!("127.0.0.1:{port}")), "{e}");
+}
+
+#[test]
+fn a_bound_server_reports_its_url_and_stops_on_cancel() {
+    let log = synthetic_log(10, 0.1);
+    let run = live::prepare(&log, &McapOptions::default()).unwrap();
+    let server = live::LiveServer::start(
+        &run,
+        &live::LiveOptions {
+            port: 0,
+            speed: 0.0,
+        },
+    )
+    .unwrap();
+    let port = server.port();
+    assert_ne!(port, 0, "port 0 picks a free port");
+    assert_eq!(server.url(), format!("ws://127.0.0.1:{port}"));
+    assert!(server.banner().contains(&server.url()));
+    // No client subscribes: a raised cancel flag ends the wait.
+    let e = server.run(&AtomicBool::new(true)).err().unwrap();
+    assert!(matches!(e, live::LiveError::Interrupted(_)), "{e}");
+}
