@@ -304,7 +304,7 @@ pub fn run_scenario_outputs<'py>(
         detached(py, move || {
             let never = std::sync::atomic::AtomicBool::new(false);
             cybercar_foxglove::write_run_mcap(log, &path, &opts, &never)
-                .map_err(|e| Failure::Simulation(format!("mcap {}: {e}", path.display())))
+                .map_err(|e| Failure::Simulation(format!("mcap: {e}")))
         })?;
     }
     null_non_finite(&mut log);

@@ -189,3 +189,10 @@ def test_mcap_keyword_writes_the_file(tmp_path: Any) -> None:
     kept = len(range(0, len(run.time), 2)) + (1 if (len(run.time) - 1) % 2 else 0)
     assert summary.statistics.channel_message_counts[topics["/state"]] == kept
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap"], "no temporary file left"
+
+
+def test_an_unwritable_mcap_path_raises_simulation_error_naming_it(tmp_path: Any) -> None:
+    target = tmp_path / "missing" / "run.mcap"
+    with pytest.raises(cybercar.SimulationError, match=str(target)):
+        cybercar.simulate(short_run(0.5, 10), mcap=target)
+    assert not (tmp_path / "missing").exists()
