@@ -70,7 +70,7 @@ impl GeoChannels {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mcap_log::{write_run_mcap, McapOptions};
+    use crate::{write_run_mcap, McapOptions};
     use prost::Message;
     use std::sync::atomic::AtomicBool;
 
@@ -114,7 +114,7 @@ mod tests {
     fn a_geographic_run_has_one_fix_per_sample_and_the_route_once() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("run.mcap");
-        let mut log = crate::mcap_log::tests::synthetic_log(101, 0.1);
+        let mut log = crate::synthetic::synthetic_log(101, 0.1);
         log.geo = Some(equator_route());
         let s = write_run_mcap(
             &log,
@@ -148,7 +148,7 @@ mod tests {
         let state = log.channel("/state").unwrap();
         let (x, y) = (state.field("x").unwrap(), state.field("y").unwrap());
         for (k, (t, f)) in fixes.iter().enumerate() {
-            assert_eq!(*t, crate::mcap_log::time_ns(log.time[k]));
+            assert_eq!(*t, crate::time_ns(log.time[k]));
             let want = log.geo.as_ref().unwrap().origin.to_geodetic(x[k], y[k]);
             assert_eq!([f.latitude, f.longitude], want);
         }
