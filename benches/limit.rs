@@ -9,7 +9,9 @@
 //!   bicycle with actuators, metric projections, metrics, log), 10 s into the run.
 //! - `closest_point_update` (warm start) and `closest_point_update_scan` (the local scan it
 //!   is compared with), a query 5 mm further each call, weaving 0.5 m about the path.
-//! - `reference_sample_random` / `_cursor`: the trajectory sampled at 1 kHz.
+//! - `reference_sample_random` / `_cursor`: the trajectory sampled at 1 kHz;
+//!   `reference_sample_incremental` / `_for_control_cursor`: what a control law reads (no
+//!   steering angle), stepped by the incremental reference and by the cursor.
 //! - `whole_run_solea_a` / `_solea_d`, `table4_seven_cases_serial` (CPU time of the seven), and
 //!   `seeded_run_solea_c_10s` (one seed of a sweep: runs per second = 1 / its time).
 // criterion_group! generates an undocumented pub fn.
@@ -181,6 +183,23 @@ fn limit(c: &mut Criterion) {
         b.iter(|| {
             t = if t > traj.duration() { 0.0 } else { t + 1e-3 };
             black_box(cur.sample(black_box(t)))
+        })
+    });
+    let mut inc = traj.view().incremental(1e-3);
+    let end = (traj.duration() / 1e-3) as u64;
+    let mut k = 0u64;
+    g.bench_function("reference_sample_incremental", |b| {
+        b.iter(|| {
+            k = if k > end { 0 } else { k + 1 };
+            black_box(inc.control_sample(black_box(k)))
+        })
+    });
+    let mut cur = traj.cursor();
+    let mut t = 0.0;
+    g.bench_function("reference_sample_for_control_cursor", |b| {
+        b.iter(|| {
+            t = if t > traj.duration() { 0.0 } else { t + 1e-3 };
+            black_box(cur.sample_for_control(black_box(t)))
         })
     });
     g.finish();

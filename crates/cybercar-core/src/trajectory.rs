@@ -15,11 +15,17 @@
 use crate::comfort::Comfort;
 use crate::path::{ClosestPointTracker, PathSegment, QuinticSegment};
 use crate::profile::{Motion, SpeedProfile};
-use crate::reference::{ControlSample, Pose, RefSample};
+use crate::reference::{ControlSample, RefSample};
 use crate::scalar::Real;
 
 mod cursor;
+mod incremental;
+#[cfg(feature = "alloc")]
+mod table;
 pub use cursor::TrajectoryCursor;
+pub use incremental::IncrementalReference;
+#[cfg(feature = "alloc")]
+pub use table::{SampledReference, TableEntry, MAX_TABLE_BYTES};
 
 /// One segment's line of Table 3.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -300,6 +306,12 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         TrajectoryCursor::new(*self)
     }
 
+    /// An incremental reference at the steps k `dt` (s) of a fixed period: the samples of this
+    /// trajectory to roundings, stepped forward ([`IncrementalReference`]).
+    pub fn incremental(&self, dt: S) -> IncrementalReference<'a, S> {
+        IncrementalReference::new(*self, dt)
+    }
+
     /// [`sample`](Self::sample) at `t` s on segment `k` (the one running at `t`).
     #[inline]
     fn sample_segment(&self, k: usize, t: S) -> RefSample<S> {
@@ -321,22 +333,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         let Some((m, curve, s0)) = self.local(k, t) else {
             return (ControlSample::default(), (S::zero(), S::one()));
         };
-        let u = curve.u_at_arc_length_approx(m.s);
-        let (p, heading) = curve.eval_with_heading(u);
-        let k_ds = p.dcurvature_ds;
-        let sample = ControlSample {
-            t,
-            s: s0 + m.s,
-            pose: Pose::new(p.x, p.y, p.theta),
-            v: m.v,
-            w: m.v * p.curvature,
-            curvature: p.curvature,
-            accel_long: m.a,
-            accel_lat: p.curvature * m.v * m.v,
-            // d/dt (v k(s)) = a k + v^2 dk/ds.
-            w_dot: m.a * p.curvature + m.v * m.v * k_ds,
-        };
-        (sample, heading)
+        incremental::control_sample_at(t, m, curve, s0, |_| None)
     }
 
     /// The reference steering angle phi_d = atan(l kappa) at curvature `curvature` (1/m) for

@@ -24,7 +24,9 @@ use cybercar_core::control::{
     SwitchingSmcInput,
 };
 use cybercar_core::path::{ClosestPointTracker, Path, Projection};
-use cybercar_core::trajectory::{Trajectory, TrajectoryCursor};
+use cybercar_core::trajectory::{
+    IncrementalReference, SampledReference, Trajectory, TrajectoryCursor,
+};
 use cybercar_core::{ControlSample, Pose};
 use serde::{Deserialize, Serialize};
 
@@ -38,11 +40,28 @@ pub const MAX_TERMS: usize = 32;
 /// The reference of one step, sampled when first asked for: a law that reads only the planned
 /// motion (path following) does not pay for the path's geometry on the steps nothing else needs
 /// it, and the loop reads the same sample the law read.
+///
+/// It comes from one of three sources: the loop's [`IncrementalReference`] at step k (what
+/// [`Simulation`](crate::runner::Simulation) steps by default), a [`SampledReference`] of the
+/// same steps shared by many runs (the same bits, read from memory), or a random-access
+/// [`TrajectoryCursor`] at any time.
 #[derive(Debug)]
 pub struct Reference<'c, 'p> {
-    cursor: &'c mut TrajectoryCursor<'p, f64>,
-    t: f64,
+    source: Source<'c, 'p>,
     sample: Option<(ControlSample<f64>, (f64, f64))>,
+}
+
+/// Where a [`Reference`] takes its sample from.
+#[derive(Debug)]
+enum Source<'c, 'p> {
+    /// A cursor at time t, s.
+    Cursor(&'c mut TrajectoryCursor<'p, f64>, f64),
+    /// An incremental reference at step k, with the steps' shared table if there is one.
+    Steps(
+        &'c mut IncrementalReference<'p, f64>,
+        Option<&'c SampledReference<'p, f64>>,
+        u64,
+    ),
 }
 
 impl<'c, 'p> Reference<'c, 'p> {
@@ -50,8 +69,21 @@ impl<'c, 'p> Reference<'c, 'p> {
     #[inline]
     pub fn new(cursor: &'c mut TrajectoryCursor<'p, f64>, t: f64) -> Self {
         Reference {
-            cursor,
-            t,
+            source: Source::Cursor(cursor, t),
+            sample: None,
+        }
+    }
+
+    /// The reference at step `k` of `steps` (read from `table` where it holds step k: the same
+    /// bits), not sampled yet.
+    #[inline]
+    pub fn stepped(
+        steps: &'c mut IncrementalReference<'p, f64>,
+        table: Option<&'c SampledReference<'p, f64>>,
+        k: u64,
+    ) -> Self {
+        Reference {
+            source: Source::Steps(steps, table, k),
             sample: None,
         }
     }
@@ -63,7 +95,13 @@ impl<'c, 'p> Reference<'c, 'p> {
         match self.sample {
             Some(s) => s,
             None => {
-                let s = self.cursor.sample_for_control(self.t);
+                let s = match &mut self.source {
+                    Source::Cursor(c, t) => c.sample_for_control(*t),
+                    Source::Steps(inc, table, k) => match table.and_then(|tb| tb.get(*k)) {
+                        Some(&s) => s,
+                        None => inc.control_sample(*k),
+                    },
+                };
                 self.sample = Some(s);
                 s
             }
@@ -74,12 +112,21 @@ impl<'c, 'p> Reference<'c, 'p> {
     /// `accel_long`.
     #[inline]
     pub fn motion(&mut self) -> (f64, f64) {
-        match &self.sample {
-            Some((s, _)) => (s.v, s.accel_long),
-            None => {
-                let m = self.cursor.motion(self.t);
+        if let Some((s, _)) = &self.sample {
+            return (s.v, s.accel_long);
+        }
+        match &mut self.source {
+            Source::Cursor(c, t) => {
+                let m = c.motion(*t);
                 (m.v, m.a)
             }
+            Source::Steps(inc, table, k) => match table.and_then(|tb| tb.get(*k)) {
+                Some((s, _)) => (s.v, s.accel_long),
+                None => {
+                    let m = inc.motion(*k);
+                    (m.v, m.a)
+                }
+            },
         }
     }
 
@@ -87,7 +134,10 @@ impl<'c, 'p> Reference<'c, 'p> {
     /// `curvature`, rad.
     #[inline]
     pub fn steering_at(&self, curvature: f64) -> f64 {
-        self.cursor.trajectory().steering_at(curvature)
+        match &self.source {
+            Source::Cursor(c, _) => c.trajectory().steering_at(curvature),
+            Source::Steps(inc, _, _) => inc.trajectory().steering_at(curvature),
+        }
     }
 }
 

@@ -11,7 +11,7 @@
 
 use cybercar_core::control::{control_point, control_point_rotated, relative_pose_rotated};
 use cybercar_core::path::ClosestPointTracker;
-use cybercar_core::trajectory::TrajectoryCursor;
+use cybercar_core::trajectory::{IncrementalReference, SampledReference};
 use cybercar_core::{wrap_angle, Pose};
 
 use crate::channels::{Row, RowChannel, TermChannel};
@@ -232,8 +232,10 @@ pub struct CarTrueState {
 pub struct Simulation<'p> {
     sc: Scenario,
     plan: Option<&'p Plan>,
-    /// The monotone-time sampling cursor on the plan (the loop's time only increases).
-    cursor: Option<TrajectoryCursor<'p, f64>>,
+    /// The plan's reference at the control steps (the loop's steps only increase).
+    reference: Option<IncrementalReference<'p, f64>>,
+    /// The same steps precomputed and shared with other runs ([`Simulation::share_reference`]).
+    table: Option<&'p SampledReference<'p, f64>>,
     rig: Rig<'p>,
     io: LoopIo,
     /// The kind whose metrics [`Simulation::run_to_end`] requires, for a law of the caller's
@@ -534,7 +536,8 @@ impl<'p> Simulation<'p> {
         Ok(Simulation {
             sc,
             plan,
-            cursor: plan.map(|p| p.trajectory().cursor()),
+            reference: plan.map(|p| p.trajectory().view().incremental(dt)),
+            table: None,
             rig,
             io: LoopIo {
                 noise,
@@ -550,6 +553,27 @@ impl<'p> Simulation<'p> {
             dt,
             log_countdown: 0,
         })
+    }
+
+    /// Reads the reference from `table` (steps 0 .. n of this run's plan at its period,
+    /// precomputed once for many runs, [`SampledReference`]) instead of stepping its own: the
+    /// same numbers, bit for bit. A table of another trajectory or period is refused with a
+    /// [`SimError`] naming it; steps past the table's end step the run's own reference.
+    pub fn share_reference(
+        mut self,
+        table: &'p SampledReference<'p, f64>,
+    ) -> Result<Self, SimError> {
+        let fits = self
+            .plan
+            .is_some_and(|p| table.serves(&p.trajectory().view(), self.dt));
+        if !fits {
+            return Err(SimError::invalid(
+                "reference table",
+                "a shared reference must sample this run's plan at its control period",
+            ));
+        }
+        self.table = Some(table);
+        Ok(self)
     }
 
     /// Number of control steps the run takes.
@@ -609,7 +633,7 @@ impl<'p> Simulation<'p> {
                 look_ahead,
                 log,
             } => {
-                let Some(cursor) = self.cursor.as_mut() else {
+                let Some(steps) = self.reference.as_mut() else {
                     return false;
                 };
                 let mut car = CarStep {
@@ -620,7 +644,8 @@ impl<'p> Simulation<'p> {
                     look_ahead: *look_ahead,
                     log,
                 };
-                car.step(&mut Reference::new(cursor, t), t, log_now, &mut self.io);
+                let mut reference = Reference::stepped(steps, self.table, self.k);
+                car.step(&mut reference, t, log_now, &mut self.io);
             }
             Rig::Agv {
                 plant,
@@ -636,7 +661,12 @@ impl<'p> Simulation<'p> {
                     last_speed,
                     log,
                 };
-                let mut reference = self.cursor.as_mut().map(|c| Reference::new(c, t));
+                let table = self.table;
+                let k = self.k;
+                let mut reference = self
+                    .reference
+                    .as_mut()
+                    .map(|steps| Reference::stepped(steps, table, k));
                 agv.step(
                     reference.as_mut(),
                     &self.sc,
