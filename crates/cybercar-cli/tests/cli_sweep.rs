@@ -175,12 +175,18 @@ fn too_many_runs_in_total_are_an_input_error() {
 
 #[test]
 fn too_many_combinations_are_an_input_error_before_any_is_generated() {
-    // 1000 x 1000 values: 1e6 combinations at one seed, above the 100 000 bound. Refused from
-    // the value counts, before a million scenarios are built.
-    let values: Vec<String> = (0..1000).map(|i| format!("{}", i as f64 * 1e-4)).collect();
+    // 216^3 = 10 077 696 combinations at one seed, above the 10 000 000 runs bound. Refused from
+    // the value counts, before ten million scenarios are built.
+    let values: Vec<String> = (0..216).map(|i| format!("{}", i as f64 * 1e-4)).collect();
     let a = format!("noise.variance={}", values.join(","));
     let b = format!("noise.mean={}", values.join(","));
-    let o = sweep(&["solea-c", "--seeds", "1", "--set", &a, "--set", &b], None);
-    input_error(&o, "more than 100000 combinations");
+    let c = format!("noise.hold_s={}", values.join(","));
+    let o = sweep(
+        &[
+            "solea-c", "--seeds", "1", "--set", &a, "--set", &b, "--set", &c,
+        ],
+        None,
+    );
+    input_error(&o, "10000000 runs");
     assert_eq!(String::from_utf8_lossy(&o.stderr).lines().count(), 1);
 }

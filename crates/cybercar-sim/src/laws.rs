@@ -59,7 +59,7 @@ enum Source<'c, 'p> {
     /// An incremental reference at step k, with the steps' shared table if there is one.
     Steps(
         &'c mut IncrementalReference<'p, f64>,
-        Option<&'c SampledReference<'p, f64>>,
+        Option<&'c SampledReference<f64>>,
         u64,
     ),
 }
@@ -79,7 +79,7 @@ impl<'c, 'p> Reference<'c, 'p> {
     #[inline]
     pub fn stepped(
         steps: &'c mut IncrementalReference<'p, f64>,
-        table: Option<&'c SampledReference<'p, f64>>,
+        table: Option<&'c SampledReference<f64>>,
         k: u64,
     ) -> Self {
         Reference {

@@ -235,7 +235,7 @@ pub struct Simulation<'p> {
     /// The plan's reference at the control steps (the loop's steps only increase).
     reference: Option<IncrementalReference<'p, f64>>,
     /// The same steps precomputed and shared with other runs ([`Simulation::share_reference`]).
-    table: Option<&'p SampledReference<'p, f64>>,
+    table: Option<&'p SampledReference<f64>>,
     rig: Rig<'p>,
     io: LoopIo,
     /// The kind whose metrics [`Simulation::run_to_end`] requires, for a law of the caller's
@@ -559,10 +559,7 @@ impl<'p> Simulation<'p> {
     /// precomputed once for many runs, [`SampledReference`]) instead of stepping its own: the
     /// same numbers, bit for bit. A table of another trajectory or period is refused with a
     /// [`SimError`] naming it; steps past the table's end step the run's own reference.
-    pub fn share_reference(
-        mut self,
-        table: &'p SampledReference<'p, f64>,
-    ) -> Result<Self, SimError> {
+    pub fn share_reference(mut self, table: &'p SampledReference<f64>) -> Result<Self, SimError> {
         let fits = self
             .plan
             .is_some_and(|p| table.serves(&p.trajectory().view(), self.dt));

@@ -65,20 +65,33 @@ pub fn parse_set(arg: &str) -> Result<SetSpec, SetError> {
 }
 
 /// Every combination of the swept values (cartesian product, first key slowest); one empty
-/// combination when nothing is swept.
-pub fn combinations(specs: &[SetSpec]) -> Vec<Vec<(String, String)>> {
-    let mut out: Vec<Vec<(String, String)>> = vec![Vec::new()];
-    for spec in specs {
-        out = out
-            .into_iter()
-            .flat_map(|prefix| {
-                spec.values.iter().map(move |v| {
-                    let mut c = prefix.clone();
-                    c.push((spec.key.clone(), v.clone()));
-                    c
-                })
-            })
-            .collect();
+/// combination when nothing is swept. Generated lazily, one at a time (the memory does not grow
+/// with their number): combination i is [`combination`]`(specs, i)`.
+pub fn combinations(specs: &[SetSpec]) -> impl Iterator<Item = Vec<(String, String)>> + '_ {
+    let n = combination_count(specs).unwrap_or(0);
+    (0..n).map(move |i| combination(specs, i))
+}
+
+/// The number of combinations (the product of the value counts; 1 when nothing is swept),
+/// `None` past u64.
+pub fn combination_count(specs: &[SetSpec]) -> Option<u64> {
+    specs
+        .iter()
+        .try_fold(1u64, |n, s| n.checked_mul(s.values.len() as u64))
+}
+
+/// Combination `i` (0-based, in the order of [`combinations`]): the digits of `i` in the mixed
+/// radix of the value counts, the last key fastest.
+pub fn combination(specs: &[SetSpec], i: u64) -> Vec<(String, String)> {
+    let mut out = vec![(String::new(), String::new()); specs.len()];
+    let mut rest = i;
+    for (slot, spec) in out.iter_mut().zip(specs).rev() {
+        let n = (spec.values.len() as u64).max(1);
+        let digit = (rest % n) as usize;
+        rest /= n;
+        if let Some(v) = spec.values.get(digit) {
+            *slot = (spec.key.clone(), v.clone());
+        }
     }
     out
 }
@@ -247,8 +260,14 @@ mod tests {
     #[test]
     fn combinations_are_the_cartesian_product() {
         let specs = [parse_set("a=1,2").unwrap(), parse_set("b=x,y,z").unwrap()];
-        let c = combinations(&specs);
+        let c: Vec<_> = combinations(&specs).collect();
         assert_eq!(c.len(), 6);
+        assert_eq!(combination_count(&specs), Some(6));
+        assert_eq!(c[3], combination(&specs, 3));
+        assert_eq!(
+            c[3],
+            vec![("a".into(), "2".into()), ("b".into(), "x".into())]
+        );
         assert_eq!(
             c[0],
             vec![("a".into(), "1".into()), ("b".into(), "x".into())]
@@ -257,7 +276,19 @@ mod tests {
             c[5],
             vec![("a".into(), "2".into()), ("b".into(), "z".into())]
         );
-        assert_eq!(combinations(&[]), vec![Vec::<(String, String)>::new()]);
+        assert_eq!(
+            combinations(&[]).collect::<Vec<_>>(),
+            vec![Vec::<(String, String)>::new()]
+        );
+        // 1e7 combinations are counted and indexed without being listed.
+        let big: Vec<SetSpec> = (0..7)
+            .map(|k| parse_set(&format!("k{k}=0,1,2,3,4,5,6,7,8,9")).unwrap())
+            .collect();
+        assert_eq!(combination_count(&big), Some(10_000_000));
+        let last = combination(&big, 9_999_999);
+        assert!(last.iter().all(|(_, v)| v == "9"));
+        assert_eq!(combination(&big, 1_234_567)[6].1, "7");
+        assert_eq!(combination(&big, 1_234_567)[0].1, "1");
     }
 
     #[test]

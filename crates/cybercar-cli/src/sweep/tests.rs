@@ -135,3 +135,98 @@ fn cells_keep_six_significant_digits() {
     assert_eq!(cell(0.0), "0.00000");
     assert_eq!(cell(1.5e-5), "1.50000e-5");
 }
+
+#[test]
+fn streamed_output_is_the_whole_report_byte_for_byte() {
+    let combos = || {
+        vec![
+            (vec![("k".to_string(), "1".to_string())], 1.0),
+            (vec![("k".to_string(), "a,\"b".to_string())], 2.0),
+            (vec![("k".to_string(), "3".to_string())], 3.0),
+        ]
+    };
+    let r = run_sweep(
+        "toy",
+        combos(),
+        20,
+        0,
+        toy_run,
+        false,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let (mut table, mut json, mut csv) = (
+        table_head("toy", 20, 0, 3, 60),
+        json_head("toy", 20, 0),
+        CSV_HEAD.to_string(),
+    );
+    let mut first = true;
+    let totals = run_streaming(
+        combos().into_iter(),
+        Jobs {
+            seeds: 20,
+            first_seed: 0,
+            total: 60,
+        },
+        |scale| *scale * 10.0,
+        |scale, ten, seed| {
+            assert_eq!(*ten, *scale * 10.0);
+            toy_run(scale, seed)
+        },
+        false,
+        &AtomicBool::new(false),
+        |c| {
+            table.push_str(&table_block(&c));
+            json.push_str(&json_combo(&c, std::mem::replace(&mut first, false)));
+            csv.push_str(&csv_rows(&c));
+            Ok::<(), ()>(())
+        },
+    )
+    .unwrap()
+    .unwrap();
+    json.push_str(JSON_TAIL);
+    assert_eq!((totals.runs, totals.failed), (60, 3));
+    assert_eq!(table, format_table(&r));
+    assert_eq!(json, format_json(&r));
+    assert_eq!(csv, format_csv(&r));
+}
+
+#[test]
+fn a_streamed_sweep_takes_combinations_a_few_at_a_time() {
+    // An endless iterator of combinations: the sink stops the sweep after 5, so nothing holds
+    // them all.
+    let taken = std::cell::Cell::new(0usize);
+    let combos = (0u64..).map(|i| {
+        taken.set(taken.get() + 1);
+        (vec![("i".to_string(), i.to_string())], 1.0)
+    });
+    let mut seen = 0;
+    let r = run_streaming(
+        combos,
+        Jobs {
+            seeds: 1,
+            first_seed: 0,
+            total: u64::MAX,
+        },
+        |_| (),
+        |scale, _, seed| toy_run(scale, seed),
+        false,
+        &AtomicBool::new(false),
+        |_| {
+            seen += 1;
+            if seen == 5 {
+                Err("enough")
+            } else {
+                Ok(())
+            }
+        },
+    )
+    .unwrap();
+    assert_eq!(r, Err("enough"));
+    // One chunk was generated (at most CHUNK_COMBOS), not the endless rest.
+    assert!(
+        taken.get() >= 5 && taken.get() <= CHUNK_COMBOS,
+        "{}",
+        taken.get()
+    );
+}

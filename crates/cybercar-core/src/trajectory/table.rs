@@ -16,15 +16,16 @@ pub const MAX_TABLE_BYTES: usize = 64 << 20;
 
 /// The samples of an [`IncrementalReference`] at steps 0 .. n of a period, precomputed: step k
 /// of the table is [`IncrementalReference::control_sample`]`(k)` bit for bit, so a run that
-/// reads the table and one that steps its own reference compute the same numbers.
+/// reads the table and one that steps its own reference compute the same numbers. It owns its
+/// samples (no borrow of the trajectory), so it can sit beside the plan it was made from.
 #[derive(Clone, Debug)]
-pub struct SampledReference<'a, S> {
-    traj: TrajectoryRef<'a, S>,
+pub struct SampledReference<S> {
     dt: S,
+    duration: S,
     samples: Vec<TableEntry<S>>,
 }
 
-impl<'a, S: Real> SampledReference<'a, S> {
+impl<S: Real> SampledReference<S> {
     /// The bytes a table of `steps` steps takes.
     pub const fn bytes_for(steps: u64) -> Option<usize> {
         let entry = core::mem::size_of::<TableEntry<S>>() as u64;
@@ -36,7 +37,7 @@ impl<'a, S: Real> SampledReference<'a, S> {
 
     /// `traj` sampled at steps 0 .. `steps` of period `dt` (s); `None` when that would take
     /// more than `max_bytes` (at most [`MAX_TABLE_BYTES`]) or the allocation fails.
-    pub fn new(traj: TrajectoryRef<'a, S>, dt: S, steps: u64, max_bytes: usize) -> Option<Self> {
+    pub fn new(traj: TrajectoryRef<'_, S>, dt: S, steps: u64, max_bytes: usize) -> Option<Self> {
         let bytes = Self::bytes_for(steps)?;
         if bytes > max_bytes.min(MAX_TABLE_BYTES) {
             return None;
@@ -46,12 +47,11 @@ impl<'a, S: Real> SampledReference<'a, S> {
         samples.try_reserve_exact(n).ok()?;
         let mut inc = IncrementalReference::new(traj, dt);
         samples.extend((0..steps).map(|k| inc.control_sample(k)));
-        Some(SampledReference { traj, dt, samples })
-    }
-
-    /// The trajectory sampled.
-    pub const fn trajectory(&self) -> &TrajectoryRef<'a, S> {
-        &self.traj
+        Some(SampledReference {
+            dt,
+            duration: traj.duration(),
+            samples,
+        })
     }
 
     /// The period, s.
@@ -75,10 +75,20 @@ impl<'a, S: Real> SampledReference<'a, S> {
         usize::try_from(k).ok().and_then(|k| self.samples.get(k))
     }
 
-    /// Whether this table serves runs of `traj` at period `dt`: the same trajectory numbers
-    /// (compared by value) and the same period, bit for bit.
+    /// Whether this table serves runs of `traj` at period `dt`: the same period and duration,
+    /// bit for bit, and the same samples at its first, middle and last steps (a step is a
+    /// function of the trajectory, the period and its index alone).
     pub fn serves(&self, traj: &TrajectoryRef<'_, S>, dt: S) -> bool {
-        self.dt.to_f64().to_bits() == dt.to_f64().to_bits() && self.traj == *traj
+        let same = |a: S, b: S| a.to_f64().to_bits() == b.to_f64().to_bits();
+        if !same(self.dt, dt) || !same(self.duration, traj.duration()) {
+            return false;
+        }
+        let n = self.samples.len();
+        let mut inc = IncrementalReference::new(*traj, dt);
+        [0, n / 2, n.saturating_sub(1)]
+            .into_iter()
+            .filter(|&k| k < n)
+            .all(|k| Some(&inc.control_sample(k as u64)) == self.samples.get(k))
     }
 }
 
@@ -99,6 +109,12 @@ mod tests {
         }
         assert_eq!((table.len(), table.get(30_000)), (30_000, None));
         assert!(table.serves(&view, 1e-3) && !table.serves(&view, 2e-3));
+        // The wheelbase (the steering angle, which the table leaves out) does not matter;
+        // another trajectory does.
+        let wider = traj.clone().with_wheelbase(3.0);
+        assert!(table.serves(&wider.view(), 1e-3));
+        let short = plan(&SOLEA_NUNES_2006[..6], &PlannerConfig::default()).unwrap();
+        assert!(!table.serves(&short.view(), 1e-3));
         // 104 bytes a step: 64 MB hold 645 277 steps, and no more.
         assert_eq!(core::mem::size_of::<TableEntry<f64>>(), 104);
         assert!(SampledReference::new(view, 1e-3, 645_277, MAX_TABLE_BYTES).is_some());
