@@ -13,13 +13,15 @@
 //!   `reference_sample_incremental` / `_for_control_cursor`: what a control law reads (no
 //!   steering angle), stepped by the incremental reference and by the cursor.
 //! - `whole_run_solea_a` / `_solea_d`, `table4_seven_cases_serial` (CPU time of the seven), and
-//!   `seeded_run_solea_c_10s` (one seed of a sweep: runs per second = 1 / its time).
+//!   `seeded_run_solea_c_10s` (one seed run alone: runs per second = 1 / its time) and
+//!   `_shared` (one seed as `cybercar sweep` runs it: the plan and the reference table shared).
 // criterion_group! generates an undocumented pub fn.
 #![allow(missing_docs)]
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use cybercar::core::trajectory::{SampledReference, MAX_TABLE_BYTES};
 use cybercar::sim::plan::Plan;
 use cybercar::sim::runner::{self, Simulation};
 use cybercar::sim::Scenario;
@@ -239,6 +241,28 @@ fn limit(c: &mut Criterion) {
             seed = (seed + 1) % 1000;
             sc.seed = seed;
             black_box(runner::run(&sc).expect("runs").metrics)
+        })
+    });
+    // The same seed run as `cybercar sweep` runs it: the combination's plan and its reference
+    // table shared by every seed (built once, outside the timing).
+    let plan_10 = Plan::for_scenario(&sc).expect("plans").expect("path");
+    let steps = Simulation::new(&sc, Some(&plan_10))
+        .expect("builds")
+        .steps();
+    let table = SampledReference::new(
+        plan_10.trajectory().view(),
+        sc.period_s,
+        steps,
+        MAX_TABLE_BYTES,
+    )
+    .expect("fits");
+    g.bench_function("seeded_run_solea_c_10s_shared", |b| {
+        b.iter(|| {
+            seed = (seed + 1) % 1000;
+            sc.seed = seed;
+            let sim = Simulation::new(&sc, Some(&plan_10)).expect("builds");
+            let sim = sim.share_reference(&table).expect("serves");
+            black_box(sim.run_to_end().expect("runs").metrics)
         })
     });
     g.finish();

@@ -162,7 +162,9 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     /// The sample at step `k` without the steering angle, and (sin, cos) of its heading from the
     /// unit tangent: what [`TrajectoryCursor::sample_for_control`](super::TrajectoryCursor::sample_for_control)
     /// returns at t = k dt, to roundings.
-    #[inline]
+    // Forced: out of line the sample is returned through memory and copied again by the caller
+    // (measured with callgrind on solea-c).
+    #[inline(always)]
     pub fn control_sample(&mut self, k: u64) -> (ControlSample<S>, (S, S)) {
         self.seek(k);
         let t = self.time(k);
@@ -197,6 +199,7 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     }
 
     /// The anchor's heading (from atan2) and its (sin, cos), as the random-access sample has it.
+    #[inline(never)]
     fn anchor_heading_now(&self) -> (S, (S, S)) {
         let (c, heading) = self
             .traj
@@ -207,7 +210,7 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     /// The segment-local motion at the current step (arc length clamped to the curve, at rest
     /// outside the trajectory), its curve and its start arc length, as `TrajectoryRef::local`
     /// gives them.
-    #[inline]
+    #[inline(always)]
     fn local(&self) -> Option<(Motion<S>, &'a QuinticSegment<S>, S)> {
         if !self.anchor.moving {
             let k = self.k.unwrap_or(0);
@@ -228,7 +231,7 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
 
     /// Moves the state to step `k`: one forward difference for the next step of the block,
     /// several for a jump inside it, the block's anchor and then forward otherwise.
-    #[inline]
+    #[inline(always)]
     fn seek(&mut self, k: u64) {
         match self.k {
             Some(j) if j == k => return,
@@ -259,6 +262,7 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     }
 
     /// Starts the block holding step `k` at its anchor and steps forward to `k`.
+    #[inline(never)]
     fn start_block(&mut self, k: u64) {
         let stretch = self.stretch(k);
         let grid = k - k % self.block_steps;
