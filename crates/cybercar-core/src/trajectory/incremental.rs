@@ -30,7 +30,8 @@ const BRANCH_CUT_MARGIN: f64 = 1e-6;
 /// The steps fall into blocks: a block starts at every multiple of the block length (64 steps,
 /// fewer for periods above 1 ms, so that a block spans at most 64 ms) and at the first step of
 /// every profile piece and segment. At a block's first step (its anchor) the sample is the
-/// random-access one, bit for bit. Inside a block:
+/// random-access one, bit for bit, and so is every step at rest (before the start, after the
+/// end) or past its segment's profile (a pause before the next segment starts). Inside a block:
 ///
 /// - the profile piece (a cubic in time) is stepped by its forward differences: the arc length,
 ///   speed and acceleration move on by increments accumulated from the anchor (so the rounding
@@ -100,7 +101,8 @@ struct Anchor<S> {
 }
 
 /// What identifies the stretch of the trajectory a step is on: segment, profile piece and
-/// whether it is inside the trajectory (at rest otherwise). It only grows with the time.
+/// whether it is stepped (inside the trajectory and inside its segment's profile; at rest or
+/// held otherwise). It only grows with the time.
 type Stretch = (usize, usize, bool);
 
 impl<'a, S: Real> IncrementalReference<'a, S> {
@@ -332,12 +334,17 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     fn stretch(&self, k: u64) -> Stretch {
         let t = self.time(k);
         let seg = self.traj.segment_at(t);
-        let piece = match self.traj.plans.get(seg) {
-            Some(plan) => plan.profile.piece_at(t - plan.t_start).0,
-            None => 0,
+        // A time past its segment's profile (a pause before the next segment starts) is held
+        // at the profile's end by the random-access sample: not stepped.
+        let (piece, within) = match self.traj.plans.get(seg) {
+            Some(plan) => {
+                let local = t - plan.t_start;
+                (plan.profile.piece_at(local).0, local <= plan.duration())
+            }
+            None => (0, false),
         };
         let d = self.dt.to_f64();
-        let moving = t > S::zero() && t < self.traj.duration && d > 0.0 && d.is_finite();
+        let moving = within && t > S::zero() && t < self.traj.duration && d > 0.0 && d.is_finite();
         (seg, piece, moving)
     }
 
@@ -513,6 +520,59 @@ mod tests {
         );
         let mut nan = view.incremental(f64::NAN);
         assert!(nan.control_sample(5).0.pose.x.is_finite());
+    }
+
+    #[test]
+    fn a_pause_between_segments_is_held_not_stepped() {
+        use crate::trajectory::{SegmentPlan, TrajectoryParts};
+        let traj = plan(&SOLEA_NUNES_2006, &PlannerConfig::default()).unwrap();
+        let v = traj.view();
+        // Every segment after the first starts 1.5 s later than planned: the vehicle stands at
+        // each waypoint for 1.5 s (no bucket table: the binary search).
+        let pause = 1.5;
+        let plans: alloc::vec::Vec<SegmentPlan<f64>> = v
+            .segments()
+            .iter()
+            .enumerate()
+            .map(|(i, p)| SegmentPlan {
+                t_start: p.t_start + pause * i as f64,
+                ..*p
+            })
+            .collect();
+        let t_starts: alloc::vec::Vec<f64> = plans.iter().map(|p| p.t_start).collect();
+        let n = plans.len() as f64;
+        let paused = TrajectoryRef::from_parts(TrajectoryParts {
+            segments: v.path_segments(),
+            plans: &plans,
+            t_starts: &t_starts,
+            buckets: &[],
+            bucket_rate: 0.0,
+            duration: v.duration() + pause * (n - 1.0),
+            wheelbase: v.wheelbase(),
+        });
+        let mut inc = paused.incremental(1e-3);
+        let steps = (paused.duration() / 1e-3) as u64 + 10;
+        let mut held = 0;
+        for k in 0..steps {
+            let (c, _) = inc.control_sample(k);
+            let r = paused.sample(k as f64 * 1e-3);
+            // The contract's 1e-12 m, rad and m/s.
+            assert!((c.pose.x - r.pose.x).abs() < 1e-12, "step {k}");
+            assert!((c.pose.theta - r.pose.theta).abs() < 1e-12, "step {k}");
+            assert!(
+                (c.v - r.v).abs() < 1e-12 && (c.s - r.s).abs() < 1e-12,
+                "step {k}"
+            );
+            let t = k as f64 * 1e-3;
+            let seg = paused.segment_at(t);
+            if t - plans[seg].t_start > plans[seg].duration() && t < paused.duration() {
+                // In a pause: the random-access sample (the profile's end), bit for bit.
+                assert_eq!(c, r.control(), "step {k}");
+                held += 1;
+            }
+        }
+        // 1.5 s (1500 steps, one either way at the ends) at each of the 14 inner waypoints.
+        assert!((14 * 1499..=14 * 1501).contains(&held), "{held} steps held");
     }
 
     #[test]
