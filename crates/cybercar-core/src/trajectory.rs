@@ -20,7 +20,13 @@ use crate::reference::{ControlSample, Gear, Pose, RefSample};
 use crate::scalar::Real;
 
 mod cursor;
+mod incremental;
+#[cfg(feature = "alloc")]
+mod table;
 pub use cursor::TrajectoryCursor;
+pub use incremental::IncrementalReference;
+#[cfg(feature = "alloc")]
+pub use table::{SampledReference, TableEntry, MAX_TABLE_BYTES};
 
 /// One segment's line of Table 3.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -331,6 +337,12 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         TrajectoryCursor::new(*self)
     }
 
+    /// An incremental reference at the steps k `dt` (s) of a fixed period: the samples of this
+    /// trajectory to roundings, stepped forward ([`IncrementalReference`]).
+    pub fn incremental(&self, dt: S) -> IncrementalReference<'a, S> {
+        IncrementalReference::new(*self, dt)
+    }
+
     /// [`sample`](Self::sample) at `t` s on segment `k` (the one running at `t`).
     #[inline]
     fn sample_segment(&self, k: usize, t: S) -> RefSample<S> {
@@ -352,29 +364,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         let Some((m, curve, s0, gear)) = self.local_with_gear(k, t) else {
             return (ControlSample::default(), (S::zero(), S::one()));
         };
-        let u = curve.u_at_arc_length_approx(m.s);
-        let (p, heading) = curve.eval_with_heading(u);
-        let k_ds = p.dcurvature_ds;
-        if gear.is_reverse() {
-            return (
-                reverse_sample(t, s0 + m.s, &m, &p),
-                (-heading.0, -heading.1),
-            );
-        }
-        let sample = ControlSample {
-            t,
-            s: s0 + m.s,
-            pose: Pose::new(p.x, p.y, p.theta),
-            v: m.v,
-            w: m.v * p.curvature,
-            curvature: p.curvature,
-            accel_long: m.a,
-            accel_lat: p.curvature * m.v * m.v,
-            // d/dt (v k(s)) = a k + v^2 dk/ds.
-            w_dot: m.a * p.curvature + m.v * m.v * k_ds,
-            gear: Gear::Forward,
-        };
-        (sample, heading)
+        incremental::control_sample_at(t, m, curve, s0, gear, |_| None)
     }
 
     /// The reference steering angle phi_d = atan(l kappa) at curvature `curvature` (1/m) for
@@ -455,7 +445,12 @@ pub struct Stop {
 /// of the travel path backwards, the front wheels turn right). The lateral acceleration is
 /// v w = kappa v^2 and the longitudinal one is dv/dt = -d|v|/dt.
 #[inline]
-fn reverse_sample<S: Real>(t: S, s: S, m: &Motion<S>, p: &CurvePoint<S>) -> ControlSample<S> {
+pub(super) fn reverse_sample<S: Real>(
+    t: S,
+    s: S,
+    m: &Motion<S>,
+    p: &CurvePoint<S>,
+) -> ControlSample<S> {
     let w = m.v * p.curvature;
     let v = -m.v;
     let curvature = -p.curvature;
