@@ -115,10 +115,10 @@ mod tests {
         assert!(table.serves(&wider.view(), 1e-3));
         let short = plan(&SOLEA_NUNES_2006[..6], &PlannerConfig::default()).unwrap();
         assert!(!table.serves(&short.view(), 1e-3));
-        // 104 bytes a step: 64 MB hold 645 277 steps, and no more.
-        assert_eq!(core::mem::size_of::<TableEntry<f64>>(), 104);
-        assert!(SampledReference::new(view, 1e-3, 645_277, MAX_TABLE_BYTES).is_some());
-        assert!(SampledReference::new(view, 1e-3, 645_278, usize::MAX).is_none());
+        // 112 bytes a step: 64 MiB hold 599 186 steps, and no more.
+        assert_eq!(core::mem::size_of::<TableEntry<f64>>(), 112);
+        assert!(SampledReference::new(view, 1e-3, 599_186, MAX_TABLE_BYTES).is_some());
+        assert!(SampledReference::new(view, 1e-3, 599_187, usize::MAX).is_none());
         assert!(SampledReference::new(view, 1e-3, u64::MAX, usize::MAX).is_none());
     }
 }
