@@ -90,10 +90,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         // `comfort_class`: the ISO 2631-1 Annex C labels of the overall values (text, so beside
         // the numeric `metrics`; their indices are the `comfort_class_index_*` metrics).
         let classes = cybercar_sim::iso2631::comfort_classes(&log.metrics);
+        // `legs`: the planned route's legs (between rests) and the error when each ends.
         let obj = serde_json::json!({
             "scenario": sc.name,
             "metrics": log.metrics,
             "comfort_class": classes,
+            "legs": log.legs,
         });
         out.push_str(&serde_json::to_string(&obj)?);
         out.push('\n');
@@ -102,6 +104,19 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         out.push_str(&metrics_table(&sc.name, &log.metrics));
         for (axis, label) in cybercar_sim::iso2631::comfort_classes(&log.metrics) {
             out.push_str(&format!("  comfort_class ({axis}): {label}\n"));
+        }
+        if log.legs.len() > 1 {
+            for (i, l) in log.legs.iter().enumerate() {
+                let err = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3e}"));
+                out.push_str(&format!(
+                    "  leg {i} ({}): {:.3} s to {:.3} s, final position error {} m, heading error {} rad\n",
+                    if l.reverse { "reverse" } else { "forward" },
+                    l.start_s,
+                    l.end_s,
+                    err(l.final_position_error_m),
+                    err(l.final_heading_error_rad),
+                ));
+            }
         }
     }
     // One write of the whole output: nothing partial on stdout if formatting failed above. With

@@ -49,5 +49,6 @@ pub fn synthetic_log(n: usize, dt: f64) -> RunLog {
         waypoints: vec![[0.0, 0.0, 0.0], [10.0, 10.0, std::f64::consts::FRAC_PI_2]],
         metrics: Map::new(),
         geo: None,
+        legs: Vec::new(),
     }
 }

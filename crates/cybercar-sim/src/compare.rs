@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 use crate::noise::NoiseConfig;
-use crate::paths::builtin_path;
+use crate::paths::{builtin_path, builtin_waypoints};
 use crate::scenario::{CarConfig, ControllerSpec, PathSpec, PoseSpec, Scenario};
 
 pub use crate::log::Metrics;
@@ -95,8 +95,7 @@ pub struct ComparePath {
     pub builtin: bool,
     /// Waypoints (x m, y m, theta rad: the body heading).
     pub waypoints: Vec<Pose<f64>>,
-    /// `reverse[i]`: the leg from waypoint i to the next is driven backwards (empty for a
-    /// built-in, which runs forward).
+    /// `reverse[i]`: the leg from waypoint i to the next is driven backwards.
     pub reverse: Vec<bool>,
 }
 
@@ -127,12 +126,12 @@ impl ComparePath {
     /// name ends in `.toml`, with a top-level `waypoints` array of `{x, y, theta}`, `theta`
     /// optional, as `cybercar plan --waypoints` reads), named by its file stem.
     pub fn from_arg(arg: &str) -> Result<ComparePath, SimError> {
-        if let Ok(w) = builtin_path(arg) {
+        if let (Ok(w), Ok(route)) = (builtin_path(arg), builtin_waypoints(arg)) {
             return Ok(ComparePath {
                 name: arg.to_string(),
                 builtin: true,
                 waypoints: w,
-                reverse: Vec::new(),
+                reverse: route.iter().map(|w| w.reverse).collect(),
             });
         }
         let path = Path::new(arg);

@@ -51,5 +51,5 @@ pub mod signals;
 pub mod table4;
 
 pub use error::SimError;
-pub use log::{Channel, Metrics, RunLog, VehicleKind};
+pub use log::{Channel, LegResult, Metrics, RunLog, VehicleKind};
 pub use scenario::Scenario;

@@ -62,6 +62,51 @@ pub struct RunLog {
     /// east and y north of the origin, m); `None` (and left out of the JSON) for metric paths.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geo: Option<crate::geo::GeoRoute>,
+    /// The planned route's legs (between rests: stops and cusps) and the vehicle's error when
+    /// each ends; empty for a run without a planned path.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub legs: Vec<LegResult>,
+}
+
+/// One leg of a planned route and how the vehicle ended it.
+///
+/// The error is the distance from the vehicle's reference point to the leg's end pose (the
+/// planned pose at the leg's end) and the heading difference, wrapped, taken at the first
+/// control step at or after the leg's planned end for every leg but the last, and at the end of
+/// the run (after the settling time) for the last. `None` where the run stopped before the leg
+/// ended.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LegResult {
+    /// When the leg starts, s.
+    pub start_s: f64,
+    /// When it ends (at rest), s.
+    pub end_s: f64,
+    /// Driven backwards.
+    pub reverse: bool,
+    /// |position - leg end position|, m.
+    pub final_position_error_m: Option<f64>,
+    /// |heading - leg end heading| (wrapped to [0, pi]), rad.
+    pub final_heading_error_rad: Option<f64>,
+}
+
+impl LegResult {
+    /// The leg of `leg`, not ended yet.
+    pub fn planned(leg: &cybercar_core::trajectory::Leg) -> Self {
+        LegResult {
+            start_s: leg.t_start_s,
+            end_s: leg.t_end_s,
+            reverse: leg.reverse,
+            final_position_error_m: None,
+            final_heading_error_rad: None,
+        }
+    }
+
+    /// Records the vehicle at `pose` against the leg's end pose `target`.
+    pub fn record(&mut self, pose: cybercar_core::Pose<f64>, target: cybercar_core::Pose<f64>) {
+        self.final_position_error_m = Some((pose.x - target.x).hypot(pose.y - target.y));
+        self.final_heading_error_rad =
+            Some(cybercar_core::angle::wrap_angle(pose.theta - target.theta).abs());
+    }
 }
 
 impl RunLog {

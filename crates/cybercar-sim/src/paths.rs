@@ -9,8 +9,13 @@
 //! | `rounded-rectangle` | a 23 m x 16 m block, 3 m corner turns, not closed | 70.4 m, 66.7 s |
 //! | `chicane` | a 70 m straight with two opposite 3 m lane changes over 12 m | 71.0 m, 55.0 s |
 //! | `campus-loop` | straight, 45 deg bend, curve, U-turn at the top, back down | 81.7 m, 79.8 s |
-//! | `campus-shuttle` | a GeoJSON route on the Polo II campus, Coimbra, two stops (`routes/`) | 454.1 m, 193.7 s |
+//! | `campus-shuttle` | a GeoJSON route on the Polo II campus, Coimbra, two stops (`routes/`) | 454.1 m, 250.0 s |
+//! | `parallel-park` | past a 6 m gap, back into it through an S, forward 1 m (two cusps) | 22.8 m, 37.0 s |
+//! | `three-point-turn` | forward left, back right, forward the other way in a 10 m street (two cusps) | |
 //!
+//! A waypoint of a file may carry the route fields of [`cybercar_core::planner::Waypoint`]
+//! (`stop`, `dwell_s`, `name`, `speed_max`, `reverse`): [`builtin_waypoints`] keeps them,
+//! [`builtin_path`] gives the posed waypoints (body headings).
 //! `campus-shuttle` is geographic ([`crate::geo`]): [`builtin_route`] gives its origin and stops,
 //! and its waypoints are in the east-north-up frame of its first position (or of `[path]
 //! origin`).
@@ -20,6 +25,7 @@
 //! itself, so a whole-path closest-point search from the start finds the start.
 
 use cybercar_core::example::SOLEA_NUNES_2006;
+use cybercar_core::planner::Waypoint;
 use cybercar_core::Pose;
 use serde::Deserialize;
 
@@ -33,6 +39,11 @@ const FILES: &[(&str, &str)] = &[
     ),
     ("chicane", include_str!("../paths/chicane.json")),
     ("campus-loop", include_str!("../paths/campus-loop.json")),
+    ("parallel-park", include_str!("../paths/parallel-park.json")),
+    (
+        "three-point-turn",
+        include_str!("../paths/three-point-turn.json"),
+    ),
 ];
 
 /// The built-in geographic routes: name, GeoJSON text.
@@ -67,6 +78,8 @@ struct Record {
     x: f64,
     y: f64,
     theta: f64,
+    #[serde(default)]
+    reverse: bool,
 }
 
 #[derive(Deserialize)]
@@ -74,14 +87,17 @@ struct File {
     waypoints: Vec<Record>,
 }
 
-/// The waypoints of a built-in path; [`SimError::InvalidParameter`] on `path.builtin` for an
-/// unknown name.
-pub fn builtin_path(name: &str) -> Result<Vec<Pose<f64>>, SimError> {
+/// The waypoints of a built-in path with their route fields (stops of a geographic route, the
+/// legs driven backwards); [`SimError::InvalidParameter`] on `path.builtin` for an unknown name.
+pub fn builtin_waypoints(name: &str) -> Result<Vec<Waypoint>, SimError> {
     if name == "solea" {
-        return Ok(SOLEA_NUNES_2006.to_vec());
+        return Ok(SOLEA_NUNES_2006
+            .iter()
+            .map(|&p| Waypoint::from(p))
+            .collect());
     }
     if let Some(route) = builtin_route(name, None)? {
-        return Ok(cybercar_core::planner::pose_waypoints(&route.waypoints)?);
+        return Ok(route.waypoints);
     }
     let unknown = || {
         let known: Vec<&str> = builtin_path_names().collect();
@@ -103,8 +119,19 @@ pub fn builtin_path(name: &str) -> Result<Vec<Pose<f64>>, SimError> {
     Ok(file
         .waypoints
         .into_iter()
-        .map(|w| Pose::new(w.x, w.y, w.theta))
+        .map(|w| Waypoint {
+            reverse: w.reverse,
+            ..Waypoint::posed(w.x, w.y, w.theta)
+        })
         .collect())
+}
+
+/// The posed waypoints of a built-in path (x, y in m; theta the body heading, rad);
+/// [`SimError::InvalidParameter`] on `path.builtin` for an unknown name.
+pub fn builtin_path(name: &str) -> Result<Vec<Pose<f64>>, SimError> {
+    Ok(cybercar_core::planner::body_poses(&builtin_waypoints(
+        name,
+    )?)?)
 }
 
 #[cfg(test)]
@@ -121,15 +148,26 @@ mod tests {
                 "rounded-rectangle",
                 "chicane",
                 "campus-loop",
+                "parallel-park",
+                "three-point-turn",
                 "campus-shuttle"
             ]
         );
+        let cfg = cybercar_core::planner::PlannerConfig::default();
         for name in names {
-            let w = builtin_path(name).unwrap();
-            assert!(w.len() >= 6, "{name}: {} waypoints", w.len());
-            let cfg = cybercar_core::planner::PlannerConfig::default();
-            let t = cybercar_core::planner::plan(&w, &cfg).unwrap();
-            assert!(t.duration() > 40.0, "{name}: {} s", t.duration());
+            let w = builtin_waypoints(name).unwrap();
+            let t = cybercar_core::planner::route::plan_route::<f64>(&w, &cfg).unwrap();
+            // The manoeuvres: four waypoints, three legs meeting at rest (two cusps).
+            if name == "parallel-park" || name == "three-point-turn" {
+                assert_eq!(w.len(), 4, "{name}");
+                let legs: Vec<bool> = t.legs().iter().map(|l| l.reverse).collect();
+                assert_eq!(legs, [false, true, false], "{name}");
+                assert!(t.duration() > 20.0, "{name}: {} s", t.duration());
+            } else {
+                assert!(w.len() >= 6, "{name}: {} waypoints", w.len());
+                assert!(t.duration() > 40.0, "{name}: {} s", t.duration());
+            }
+            assert_eq!(builtin_path(name).unwrap().len(), w.len());
         }
         let e = builtin_path("oval").unwrap_err().to_string();
         assert!(

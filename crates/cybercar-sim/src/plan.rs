@@ -36,10 +36,9 @@ impl Plan {
         let route: Vec<Waypoint> = match (&geo, &spec.waypoints) {
             (Some(g), _) => g.waypoints.clone(),
             (None, Some(w)) => w.iter().map(Waypoint::from).collect(),
-            (None, None) => crate::paths::builtin_path(spec.builtin.as_deref().unwrap_or("solea"))?
-                .into_iter()
-                .map(Waypoint::from)
-                .collect(),
+            (None, None) => {
+                crate::paths::builtin_waypoints(spec.builtin.as_deref().unwrap_or("solea"))?
+            }
         };
         let poses: Vec<Pose<f64>> = cybercar_core::planner::body_poses(&route)?;
         let wheelbase = sc.car.map_or(DEFAULT_WHEELBASE_M, |c| c.wheelbase_m);

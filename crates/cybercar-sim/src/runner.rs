@@ -20,7 +20,7 @@ use crate::laws::{
     AgvContext, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, Reference,
     MAX_TERMS,
 };
-use crate::log::{RunLog, VehicleKind};
+use crate::log::{LegResult, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
 use crate::noise::InputNoise;
 use crate::plan::Plan;
@@ -247,6 +247,10 @@ pub struct Simulation<'p> {
     steps: u64,
     dt: f64,
     log_countdown: usize,
+    /// The planned route's legs and how the vehicle ended them ([`LegResult`]).
+    legs: Vec<LegResult>,
+    /// The first leg whose end is not recorded yet.
+    next_leg: usize,
 }
 
 /// What both vehicles' steps share: the input noise, the metrics, the logged time and terms, the
@@ -583,6 +587,14 @@ impl<'p> Simulation<'p> {
             steps,
             dt,
             log_countdown: 0,
+            legs: plan.map_or_else(Vec::new, |p| {
+                p.trajectory()
+                    .legs()
+                    .iter()
+                    .map(LegResult::planned)
+                    .collect()
+            }),
+            next_leg: 0,
         })
     }
 
@@ -652,6 +664,7 @@ impl<'p> Simulation<'p> {
             self.log_countdown - 1
         };
         let t = self.k as f64 * self.dt;
+        self.record_leg_ends(t);
         match &mut self.rig {
             Rig::Car {
                 plant,
@@ -709,8 +722,38 @@ impl<'p> Simulation<'p> {
         true
     }
 
+    /// The vehicle's true pose (the car's rear axle, the AGV's centre), m and rad.
+    fn true_pose(&self) -> Pose<f64> {
+        match &self.rig {
+            Rig::Car { plant, .. } => plant.pose(),
+            Rig::Agv { plant, .. } => plant.pose(),
+        }
+    }
+
+    /// Records the error of every leg but the last whose planned end is at or before `t` s (the
+    /// last is recorded when the run finishes). Allocation-free.
+    fn record_leg_ends(&mut self, t: f64) {
+        while self.next_leg + 1 < self.legs.len() && self.legs[self.next_leg].end_s <= t {
+            if let Some(plan) = self.plan {
+                let target = plan.sample(self.legs[self.next_leg].end_s).pose;
+                let pose = self.true_pose();
+                self.legs[self.next_leg].record(pose, target);
+            }
+            self.next_leg += 1;
+        }
+    }
+
     /// The log of the run so far, with its metrics.
-    pub fn finish(self) -> RunLog {
+    pub fn finish(mut self) -> RunLog {
+        // The last leg ends with the run (its settling time included), if the run got there.
+        if let (Some(plan), Some(last)) = (self.plan, self.legs.len().checked_sub(1)) {
+            if self.next_leg == last && self.time() >= self.legs[last].end_s {
+                let target = plan.sample(self.legs[last].end_s).pose;
+                let pose = self.true_pose();
+                self.legs[last].record(pose, target);
+            }
+        }
+        let legs = std::mem::take(&mut self.legs);
         let io = self.io;
         let metrics = io.metrics.finish();
         let (planned_path, waypoints) = match self.plan {
@@ -767,6 +810,7 @@ impl<'p> Simulation<'p> {
             waypoints,
             metrics,
             geo,
+            legs,
         }
     }
 }

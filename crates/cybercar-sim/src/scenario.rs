@@ -575,6 +575,14 @@ const BUILTINS: &[(&str, &str)] = &[
         include_str!("../scenarios/campus-shuttle.toml"),
     ),
     ("agv-dock", include_str!("../scenarios/agv-dock.toml")),
+    (
+        "parallel-park",
+        include_str!("../scenarios/parallel-park.toml"),
+    ),
+    (
+        "three-point-turn",
+        include_str!("../scenarios/three-point-turn.toml"),
+    ),
 ];
 
 /// Names of the built-in scenarios, in `cybercar list` order.
@@ -846,7 +854,7 @@ mod tests {
             let s = Scenario::builtin(name).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(s.name, name);
         }
-        assert_eq!(builtin_names().count(), 18);
+        assert_eq!(builtin_names().count(), 20);
     }
 
     #[test]

@@ -136,3 +136,46 @@ fn agv_dock_backs_into_the_dock_within_5_mm_and_10_mrad() {
         );
     }
 }
+
+/// The built-in manoeuvres: their legs (forward, reverse, forward: two cusps), the reference's
+/// gear and signed speed on each, and the car's error when each leg ends.
+#[test]
+fn parallel_park_and_three_point_turn_end_every_leg_at_its_pose() {
+    // (name, position bound m, heading bound rad): measured 33 mm / 1.3 mrad (parallel-park, its
+    // last 1 m leg ends 33 mm short: the tracking SMC's longitudinal error as it comes to rest)
+    // and 4.3 mm / 1.2 mrad (three-point-turn); the bounds leave about 1.5x.
+    for (name, pos_max, head_max) in [
+        ("parallel-park", 0.05, 0.002),
+        ("three-point-turn", 0.0065, 0.002),
+    ] {
+        let sc = Scenario::builtin(name).unwrap();
+        let log = run(&sc).unwrap();
+        let reverse: Vec<bool> = log.legs.iter().map(|l| l.reverse).collect();
+        assert_eq!(reverse, [false, true, false], "{name}");
+        for (i, leg) in log.legs.iter().enumerate() {
+            let (pos, head) = (
+                leg.final_position_error_m.unwrap(),
+                leg.final_heading_error_rad.unwrap(),
+            );
+            eprintln!("{name} leg {i}: {pos:.5} m, {head:.5} rad");
+            assert!(
+                pos <= pos_max && head <= head_max,
+                "{name} leg {i}: {pos} m, {head} rad"
+            );
+        }
+        assert_eq!(log.legs[0].end_s, log.legs[1].start_s);
+        // The reference speed is signed by the gear on every logged sample.
+        let r = log.channel("/reference").unwrap();
+        let (gear, v) = (r.field("gear").unwrap(), r.field("v").unwrap());
+        assert!(gear.iter().zip(v).all(|(g, v)| g * v >= 0.0), "{name}");
+        let backing = |t: f64| t > log.legs[1].start_s && t < log.legs[1].end_s;
+        for (k, &t) in log.time.iter().enumerate() {
+            assert_eq!(gear[k] == -1.0, backing(t), "{name} at {t} s");
+        }
+    }
+    // A law that cannot reverse is refused on them, naming it.
+    let mut sc = Scenario::builtin("parallel-park").unwrap();
+    sc.controller = ControllerSpec::default_for("polar-smc").unwrap();
+    let e = run(&sc).unwrap_err().to_string();
+    assert!(e.contains("`polar-smc` cannot drive backwards"), "{e}");
+}

@@ -77,6 +77,7 @@ fn agv_log() -> RunLog {
         waypoints: vec![],
         metrics: Default::default(),
         geo: None,
+        legs: Vec::new(),
     }
 }
 
