@@ -19,8 +19,10 @@ pub fn rows_to_array<'py, const K: usize>(
 }
 
 /// The run as `{"scenario", "vehicle", "time", "channels": {topic: {field: array}},
-/// "planned_path", "waypoints", "metrics", "comfort_class"}` (`comfort_class`: the ISO 2631-1
-/// Annex C labels, `{"unweighted": .., "weighted": ..}`); columns move into numpy without a copy.
+/// "planned_path", "waypoints", "metrics", "comfort_class", "legs"}` (`comfort_class`: the ISO
+/// 2631-1 Annex C labels, `{"unweighted": .., "weighted": ..}`; `legs`: a dict per leg of the
+/// planned route with `start_s`, `end_s`, `reverse`, `final_position_error_m`,
+/// `final_heading_error_rad`, as `cybercar run --json`); columns move into numpy without a copy.
 pub fn runlog_to_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("scenario", &log.scenario)?;
@@ -43,6 +45,17 @@ pub fn runlog_to_dict(py: Python<'_>, log: RunLog) -> PyResult<Bound<'_, PyDict>
         classes.set_item(axis, label)?;
     }
     out.set_item("comfort_class", classes)?;
+    let legs = pyo3::types::PyList::empty(py);
+    for l in &log.legs {
+        let d = PyDict::new(py);
+        d.set_item("start_s", l.start_s)?;
+        d.set_item("end_s", l.end_s)?;
+        d.set_item("reverse", l.reverse)?;
+        d.set_item("final_position_error_m", l.final_position_error_m)?;
+        d.set_item("final_heading_error_rad", l.final_heading_error_rad)?;
+        legs.append(d)?;
+    }
+    out.set_item("legs", legs)?;
     out.set_item("time", log.time.into_pyarray(py))?;
     let channels = PyDict::new(py);
     for channel in log.channels {

@@ -82,3 +82,33 @@ def test_a_stop_on_the_first_waypoint_contradicts_a_moving_start() -> None:
     w = [{"x": 0.0, "y": 0.0, "theta": 0.0, "stop": True}, {"x": 30.0, "y": 0.0}]
     with pytest.raises(cybercar.PlanError, match="waypoint 0: a stop on the first waypoint"):
         cybercar.plan(w, start_speed=1.0)
+
+
+def test_a_route_with_cusps_plans_its_legs_and_a_run_reports_each_legs_final_error() -> None:
+    # Forward 10 m, back 8 m and 3 m aside: two legs meeting at rest at waypoint 1.
+    traj = cybercar.plan(
+        [
+            {"x": 0.0, "y": 0.0, "theta": 0.0},
+            {"x": 10.0, "y": 0.0, "reverse": True},
+            {"x": 2.0, "y": -3.0, "theta": 0.0},
+        ]
+    )
+    assert [(leg["from"], leg["to"], leg["reverse"]) for leg in traj.legs] == [
+        (0, 1, False),
+        (1, 2, True),
+    ]
+    assert traj.stops == []
+    samples = traj.sample(0.1)
+    backing = (samples["t"] > traj.legs[1]["t_start_s"]) & (samples["t"] < traj.legs[1]["t_end_s"])
+    assert (samples["gear"][backing] == -1.0).all() and (samples["v"][backing] <= 0.0).all()
+    # A pickled route with a cusp plans the same trajectory again.
+    again = pickle.loads(pickle.dumps(traj))
+    assert again.legs == traj.legs
+
+    run = cybercar.simulate("parallel-park")
+    assert [leg["reverse"] for leg in run.legs] == [False, True, False]
+    cli = cli_json("run", "parallel-park", "--json")
+    assert run.legs == cli["legs"]
+    # The bounds of crates/cybercar-sim/tests/reverse.rs (measured 33 mm and 1.3 mrad at most).
+    assert all(leg["final_position_error_m"] < 0.05 for leg in run.legs)
+    assert all(leg["final_heading_error_rad"] < 0.002 for leg in run.legs)

@@ -155,16 +155,42 @@ fn any_waypoint() -> BoxedStrategy<String> {
         .prop_map(|(x, y)| format!("[{x}, {y}]"))
         .boxed();
     if !hostile() {
-        return prop_oneof![3 => waypoint(), 1 => unposed].boxed();
+        return prop_oneof![3 => waypoint(), 1 => unposed, 1 => route_waypoint()].boxed();
     }
     prop_oneof![
         6 => waypoint(),
         3 => unposed,
+        3 => route_waypoint(),
         1 => Just("[1.0]".to_string()),
         1 => Just("[1.0, 2.0, 0.0, 4.0]".to_string()),
         1 => Just("[1.0, 2.0, 0.0, 4.0, 5.0, 6.0]".to_string()),
     ]
     .boxed()
+}
+
+/// A waypoint as a table with the route fields: a stop with its dwell and name, a speed zone, a
+/// leg driven backwards (a cusp where its neighbour's direction differs).
+fn route_waypoint() -> BoxedStrategy<String> {
+    (
+        (num(-60.0, 60.0), num(-60.0, 60.0)),
+        body(vec![
+            field("theta", num(-3.2, 3.2)),
+            field("stop", pick(&["true", "false", "1"])),
+            field("dwell_s", num(0.0, 30.0)),
+            field("name", pick(&["\"station\"", "\"\"", "3"])),
+            field("speed_max", num(1e-3, 20.0)),
+            field("reverse", pick(&["true", "false", "\"yes\""])),
+        ]),
+    )
+        .prop_map(|((x, y), rest)| {
+            let fields: Vec<String> = rest
+                .lines()
+                .map(str::to_string)
+                .chain([format!("x = {x}"), format!("y = {y}")])
+                .collect();
+            format!("{{ {} }}", fields.join(", "))
+        })
+        .boxed()
 }
 
 /// The planner's options of a `[path]` table, across and beyond their documented ranges.
@@ -178,6 +204,12 @@ fn planner_options() -> BoxedStrategy<String> {
         field("speed_max", num(1e-3, 100.0)),
         field("jerk_max", num(1e-3, 100.0)),
         field("steering_max", num(1e-3, 1.5)),
+        field("start_speed", num(0.0, 50.0)),
+        field("start_accel", num(-10.0, 10.0)),
+        field(
+            "origin",
+            pick(&["[40.2, -8.4]", "[-8.4, 40.2]", "[91.0, 0.0]", "[0.0]"]),
+        ),
     ])
 }
 
@@ -194,13 +226,21 @@ fn path() -> BoxedStrategy<String> {
         1 => Just("[0.0, 0.0, 0.0], [4.0, 0.0, 2.9]".to_string()),
         1 => Just("[0.0, 0.0, 0.0], [0.001, 0.0, 0.0], [10.0, 0.0, 0.0]".to_string()),
         1 => Just("[0.0, 0.0, 0.0], [90000.0, 0.0, 0.0], [200000.0, 0.0, 0.0]".to_string()),
+        // A cusp with a zero-length leg, and reverse on the last waypoint.
+        1 => Just("[0.0, 0.0, 0.0], { x = 5.0, y = 0.0, reverse = true }, [5.0, 0.0, 0.0]".to_string()),
+        1 => Just("[0.0, 0.0, 0.0], { x = 5.0, y = 0.0, theta = 0.0, reverse = true }".to_string()),
     ]
     .prop_map(|w| format!("waypoints = [{w}]\n"));
+    let geographic = prop_oneof![
+        1 => Just("waypoints_file = \"/nonexistent.geojson\"\n".to_string()),
+        1 => Just("waypoints_file = \"/dev/null\"\n".to_string()),
+        2 => Just("builtin = \"campus-shuttle\"\n".to_string()),
+    ];
     let builtin = prop_oneof![
         4 => Just("builtin = \"solea\"\n".to_string()),
         1 => Just("builtin = \"nope\"\n".to_string()),
     ];
-    let b = prop_oneof![3 => builtin, 2 => waypoints, 1 => Just(String::new())];
+    let b = prop_oneof![3 => builtin, 3 => waypoints, 1 => geographic, 1 => Just(String::new())];
     let b = (b, planner_options()).prop_map(|(b, o)| b + &o).boxed();
     table("path", 0.85, b)
 }

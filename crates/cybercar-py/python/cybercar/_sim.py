@@ -27,7 +27,10 @@ class SimulationResult:
     overridden). ``metrics`` is the dict ``cybercar run NAME --json`` prints
     (keys as in Table 4; ``None`` where a metric does not apply); ``comfort_class`` its sibling
     ``{"unweighted": label, "weighted": label}``, the ISO 2631-1 Annex C classes of the paper's
-    and of the Wd-weighted overall r.m.s. acceleration (empty without accelerations).
+    and of the Wd-weighted overall r.m.s. acceleration (empty without accelerations). ``legs``
+    lists the planned route's legs (between rests: stops and cusps) as ``cybercar run --json``
+    does: ``start_s``, ``end_s``, ``reverse``, ``final_position_error_m`` and
+    ``final_heading_error_rad`` (the error when the leg ends; empty without a planned path).
     """
 
     scenario: str
@@ -39,6 +42,7 @@ class SimulationResult:
     metrics: Dict[str, Optional[float]]
     seed: int
     comfort_class: Dict[str, str] = field(default_factory=dict)
+    legs: List[Dict[str, Any]] = field(default_factory=list)
     signals: Dict[str, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -75,6 +79,7 @@ def _result(raw: Dict[str, Any]) -> SimulationResult:
         metrics=raw["metrics"],
         seed=raw["seed"],
         comfort_class=raw.get("comfort_class", {}),
+        legs=raw.get("legs", []),
     )
 
 
@@ -258,6 +263,7 @@ def run_job(job: _Job) -> SimulationResult:
             metrics=result.metrics,
             seed=result.seed,
             comfort_class=result.comfort_class,
+            legs=result.legs,
         )
     return result
 
