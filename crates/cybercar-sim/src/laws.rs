@@ -29,7 +29,7 @@ use cybercar_core::control::{
     SwitchingSmcInput,
 };
 use cybercar_core::control::{travel_input, travel_measured, travel_pose};
-use cybercar_core::path::{ClosestPointTracker, Path, Projection};
+use cybercar_core::path::{Path, Projection};
 use cybercar_core::trajectory::{
     IncrementalReference, SampledReference, Trajectory, TrajectoryCursor,
 };
@@ -37,6 +37,7 @@ use cybercar_core::{ControlSample, Gear, Pose};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive, SimError};
+use crate::leg_tracker::LegTracker;
 use crate::plants::agv::{AgvConfig, AgvMeasurement, AgvModel};
 use crate::signals::AgvReferenceSpec;
 
@@ -300,11 +301,10 @@ fn build_core<L: Law<f64>>(config: &L::Config, period_s: f64) -> Result<L, SimEr
     Ok(L::from_config(config)?)
 }
 
-/// A tracker on the plan's path, started by a whole-path search from (x, y) m.
-fn tracker_at<'p>(trajectory: &'p Trajectory<f64>, x: f64, y: f64) -> ClosestPointTracker<'p, f64> {
-    let mut t = trajectory.tracker();
-    t.relocate(x, y);
-    t
+/// A tracker on the plan's first leg (the whole path for a route of one leg), started by a
+/// search of that leg from (x, y) m.
+fn tracker_at(trajectory: &Trajectory<f64>, x: f64, y: f64) -> LegTracker<'_> {
+    LegTracker::new(trajectory, x, y)
 }
 
 /// The declared term names of a law's output.
@@ -411,8 +411,8 @@ where
 pub struct ViaFootPoint<'p, L> {
     /// The law.
     pub law: L,
-    /// Closest path point of the point the law follows.
-    pub tracker: ClosestPointTracker<'p, f64>,
+    /// Closest path point (on the current leg) of the point the law follows.
+    pub tracker: LegTracker<'p>,
 }
 
 impl<'p, L> ViaFootPoint<'p, L>
@@ -450,12 +450,12 @@ where
             // front axle lies behind the rear axle), the path point as it is.
             let car = travel_input(&i.car_input());
             let (x, y) = self.law.tracked_point(&car.pose);
-            let point = self.tracker.update(x, y);
+            let point = self.tracker.update(i.t, x, y);
             let o = self.law.step(&L::input(&car, point), i.dt);
             return backwards(commands(&o, terms, car.reference.v));
         }
         let (x, y) = self.law.tracked_point(&i.pose);
-        let point = self.tracker.update(x, y);
+        let point = self.tracker.update(i.t, x, y);
         let car = i.car_input();
         let o = self.law.step(&L::input(&car, point), i.dt);
         commands(&o, terms, car.reference.v)
@@ -471,8 +471,8 @@ where
 pub struct ViaGoal<'p, L> {
     /// The law.
     pub law: L,
-    /// Closest path point of the rear axle.
-    pub rear: ClosestPointTracker<'p, f64>,
+    /// Closest path point (on the current leg) of the rear axle.
+    pub rear: LegTracker<'p>,
     /// The path (for the goal point).
     pub path: &'p Path<f64>,
 }
@@ -509,16 +509,19 @@ where
         if i.reference.gear().is_reverse() {
             // The law in the travel frame: the goal ahead along the direction of travel (behind
             // the car), at the look-ahead of the travel speed -v.
-            let foot = self.rear.update(i.pose.x, i.pose.y);
+            let foot = self.rear.update(i.t, i.pose.x, i.pose.y);
             let goal = self
                 .path
-                .point_at(foot.s + self.law.goal_distance(-i.speed));
+                .point_at((foot.s + self.law.goal_distance(-i.speed)).min(self.rear.leg_end_s()));
             let car = travel_input(&i.car_input());
             let o = self.law.step(&L::input(&car, foot, goal), i.dt);
             return backwards(commands(&o, terms, car.reference.v));
         }
-        let foot = self.rear.update(i.pose.x, i.pose.y);
-        let goal = self.path.point_at(foot.s + self.law.goal_distance(i.speed));
+        let foot = self.rear.update(i.t, i.pose.x, i.pose.y);
+        // The goal stays on the current leg: past a cusp the path runs the other way.
+        let goal = self
+            .path
+            .point_at((foot.s + self.law.goal_distance(i.speed)).min(self.rear.leg_end_s()));
         let car = i.car_input();
         let o = self.law.step(&L::input(&car, foot, goal), i.dt);
         commands(&o, terms, car.reference.v)
@@ -535,8 +538,8 @@ where
 pub struct ViaControlPoint<'p, L> {
     /// The law.
     pub law: L,
-    /// Closest point of the control point.
-    pub tracker: ClosestPointTracker<'p, f64>,
+    /// Closest point (on the current leg) of the control point.
+    pub tracker: LegTracker<'p>,
     /// Look-ahead L_h, m.
     pub look_ahead: f64,
 }
@@ -579,7 +582,7 @@ where
             // heading + pi, behind the rear axle; the planned motion along the travel (-v, -a).
             let (s, c) = i.heading_trig;
             let cp = control_point_rotated(&travel_pose(&i.pose), (-s, -c), self.look_ahead);
-            let point = self.tracker.update(cp.x, cp.y);
+            let point = self.tracker.update(i.t, cp.x, cp.y);
             let (v, accel) = i.reference.motion();
             let measured = travel_measured(&i.measured(self.tracker.last().heading_trig));
             let o = self.law.step(&L::input(point, -accel, &measured), i.dt);
@@ -587,7 +590,7 @@ where
         }
         // The control point (Eq. 31) from the measured heading's sin and cos the loop has.
         let cp = control_point_rotated(&i.pose, i.heading_trig, self.look_ahead);
-        let point = self.tracker.update(cp.x, cp.y);
+        let point = self.tracker.update(i.t, cp.x, cp.y);
         let (v, accel) = i.reference.motion();
         // The desired heading's trig is the tracked path point's; no reference sample is taken.
         let measured = i.measured(self.tracker.last().heading_trig);

@@ -38,6 +38,7 @@ pub mod input_file;
 pub mod integrate;
 pub mod iso2631;
 pub mod laws;
+pub mod leg_tracker;
 pub mod log;
 pub mod metrics;
 pub mod noise;

@@ -10,7 +10,6 @@
 //! Metrics are computed on the true state, at every control step, whatever the log decimation.
 
 use cybercar_core::control::{control_point, control_point_rotated, relative_pose_rotated};
-use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::trajectory::{IncrementalReference, SampledReference};
 use cybercar_core::{wrap_angle, Pose};
 
@@ -20,6 +19,7 @@ use crate::laws::{
     AgvContext, AgvLaw, AgvLawInput, CarContext, CarLaw, CarLawInput, MetricFrame, Reference,
     MAX_TERMS,
 };
+use crate::leg_tracker::LegTracker;
 use crate::log::{LegResult, RunLog, VehicleKind};
 use crate::metrics::{MetricsAccumulator, StepSample};
 use crate::noise::InputNoise;
@@ -202,7 +202,7 @@ enum Rig<'p> {
         /// only).
         control_point: Option<ControlPointMetric<'p>>,
         /// Metric projection of the rear axle (path following only).
-        rear: Option<ClosestPointTracker<'p, f64>>,
+        rear: Option<LegTracker<'p>>,
         /// Look-ahead of the control point, m.
         look_ahead: f64,
         log: CarLog,
@@ -485,16 +485,11 @@ impl<'p> Simulation<'p> {
                 if !noise.measurement_on() && law.control_point_projection().is_some() {
                     ControlPointMetric::Law
                 } else {
-                    let mut t = plan.tracker();
-                    t.relocate(cp.x, cp.y);
-                    ControlPointMetric::Own(t)
+                    ControlPointMetric::Own(LegTracker::new(plan.trajectory(), cp.x, cp.y))
                 }
             });
-            let rear = path_following.then(|| {
-                let mut t = plan.tracker();
-                t.relocate(start_pose.x, start_pose.y);
-                t
-            });
+            let rear = path_following
+                .then(|| LegTracker::new(plan.trajectory(), start_pose.x, start_pose.y));
             let log = CarLog {
                 reference: RowChannel::new("/reference", cap),
                 state: RowChannel::new("/state", cap),
@@ -833,7 +828,7 @@ enum ControlPointMetric<'p> {
     /// nothing is measured with noise.
     Law,
     /// A tracker of the metrics' own.
-    Own(ClosestPointTracker<'p, f64>),
+    Own(LegTracker<'p>),
 }
 
 /// The car's part of a step: plant, law, the metric projections and the log.
@@ -841,7 +836,7 @@ struct CarStep<'a, 'p> {
     plant: &'a mut Bicycle,
     law: &'a mut (dyn CarLaw + 'p),
     control_point: Option<&'a mut ControlPointMetric<'p>>,
-    rear: Option<&'a mut ClosestPointTracker<'p, f64>>,
+    rear: Option<&'a mut LegTracker<'p>>,
     look_ahead: f64,
     log: &'a mut CarLog,
 }
@@ -903,7 +898,7 @@ impl CarStep<'_, '_> {
                         .unwrap_or_default(),
                     ControlPointMetric::Own(tr) => {
                         let cp = control_point_rotated(&pose, heading_trig, self.look_ahead);
-                        tr.update(cp.x, cp.y);
+                        tr.update(t, cp.x, cp.y);
                         *tr.last()
                     }
                 };
@@ -916,7 +911,7 @@ impl CarStep<'_, '_> {
                         (ye_rear, the_rear) = (Some(off), Some(the));
                     }
                 } else if let Some(rt) = self.rear.as_deref_mut() {
-                    let pr = rt.update(pose.x, pose.y);
+                    let pr = rt.update(t, pose.x, pose.y);
                     ye_rear = Some(rt.last().offset);
                     // The car's heading against the path tangent at the rear axle's own
                     // closest point (Table 4 F's angle at the car).

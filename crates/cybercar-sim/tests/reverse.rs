@@ -179,3 +179,31 @@ fn parallel_park_and_three_point_turn_end_every_leg_at_its_pose() {
     let e = run(&sc).unwrap_err().to_string();
     assert!(e.contains("`polar-smc` cannot drive backwards"), "{e}");
 }
+
+/// Every car law that reverses on the manoeuvres from their start (no error, no noise): the
+/// closest-point laws track the current leg only (a cusp's reverse leg runs back over the forward
+/// one), so each stays on the path through both cusps.
+#[test]
+fn every_law_that_reverses_drives_both_manoeuvres_through_their_cusps() {
+    for name in ["parallel-park", "three-point-turn"] {
+        for (kind, reverses) in CONTROLLER_KINDS.iter().zip(CONTROLLER_REVERSES) {
+            if !CAR_LAW_KINDS.contains(kind) || !reverses {
+                continue;
+            }
+            let mut sc = Scenario::builtin(name).unwrap();
+            sc.controller = ControllerSpec::default_for(kind).unwrap();
+            let log = run(&sc).unwrap();
+            let ye = log.metrics["max_lateral_error_m"].unwrap();
+            // Measured: 0.9 mm to 9.8 mm for the laws that keep the timing, 74 mm and 128 mm
+            // for path following (it steers only and lags at each restart); the bounds are
+            // about 2x those.
+            let bound = if *kind == "path-following-smc" {
+                0.25
+            } else {
+                0.02
+            };
+            eprintln!("{name} {kind}: max |ye| {ye:.4} m");
+            assert!(ye < bound, "{name} {kind}: max |ye| {ye} m");
+        }
+    }
+}
