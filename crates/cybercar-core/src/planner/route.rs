@@ -29,6 +29,12 @@
 //! `PlannerConfig::speed_max`; min-time bounds the grid nodes of the segment by it (a waypoint's
 //! node by the lower of its two segments').
 //!
+//! # Cusps
+//! A waypoint with `reverse: true` starts a leg driven backwards ([`super::legs`]); the route
+//! splits at every direction change as at a stop (the vehicle rests there; a cusp that is also
+//! a stop waits its dwell), and a reverse leg is planned on its travel poses and marked
+//! reverse. A cusp is a rest in [`Trajectory::legs`] (each with `reverse`), not a stop.
+//!
 //! # A moving start
 //! `PlannerConfig::start_speed` and `start_accel` are the speed and dv/dt at t = 0 (the first
 //! leg only; every later leg starts at rest). See the planner's module docs.
@@ -77,10 +83,12 @@ pub fn check_waypoints(points: &[Waypoint], config: &PlannerConfig) -> Result<()
     Ok(())
 }
 
-/// Plans a route: the waypoints posed ([`pose_waypoints`]), split at their stops into legs,
-/// each leg planned as [`plan`](super::plan) plans a trip, with the waypoints' speed zones, and
-/// joined ([`join`]); the stops carry their names. Errors name the waypoint or the segment of
-/// the whole route.
+/// Plans a route: split at every direction change into single-direction stretches posed along
+/// their travel ([`split_legs`]), each split again at its stops into legs, each leg planned as
+/// [`plan`](super::plan) plans a trip (on its travel poses, with the waypoints' speed zones;
+/// a reverse leg marked [`Gear::Reverse`]), and joined ([`join`]): at rest at every stop (its
+/// dwell) and every cusp. The stops carry their names. Errors name the waypoint or the segment
+/// of the whole route.
 ///
 /// ```
 /// use cybercar_core::planner::{route::plan_route, PlannerConfig, Waypoint};
