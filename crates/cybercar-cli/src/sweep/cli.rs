@@ -77,7 +77,7 @@ fn check_size(
 
 /// What the seeds of one combination share: its plan, and its reference precomputed at the
 /// control rate when more than one seed reads it and it fits in
-/// [`MAX_TABLE_BYTES`](cybercar_core::trajectory::MAX_TABLE_BYTES).
+/// [`cybercar_core::trajectory::MAX_TABLE_BYTES`].
 struct Shared {
     plan: Result<Option<Plan>, String>,
     table: Option<SampledReference<f64>>,

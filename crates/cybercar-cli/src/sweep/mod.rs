@@ -392,9 +392,9 @@ pub fn format_json(r: &SweepReport) -> String {
     serde_json::to_string_pretty(r).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
-/// What [`format_json`] writes before the first combination (the streamed form: then
-/// [`json_combo`] for each, and [`JSON_TAIL`]; the same bytes as `format_json` of the whole
-/// report, without its closing newline).
+/// What the whole report's JSON (serde's pretty form of the `SweepReport`) has before the first
+/// combination (the streamed form: then [`json_combo`] for each, and [`JSON_TAIL`]; the same
+/// bytes as the whole report's, without its closing newline).
 pub fn json_head(scenario: &str, seeds: usize, first_seed: u64) -> String {
     let name = serde_json::to_string(scenario).unwrap_or_else(|_| "\"\"".to_string());
     format!(
@@ -402,8 +402,8 @@ pub fn json_head(scenario: &str, seeds: usize, first_seed: u64) -> String {
     )
 }
 
-/// One combination of the streamed JSON (`first`: no comma before it), indented as inside
-/// [`format_json`]'s array.
+/// One combination of the streamed JSON (`first`: no comma before it), indented as inside the
+/// whole report's array.
 pub fn json_combo(c: &ComboResult, first: bool) -> String {
     let body =
         serde_json::to_string_pretty(c).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
