@@ -9,9 +9,9 @@
 //! | `rounded-rectangle` | a 23 m x 16 m block, 3 m corner turns, not closed | 70.4 m, 66.7 s |
 //! | `chicane` | a 70 m straight with two opposite 3 m lane changes over 12 m | 71.0 m, 55.0 s |
 //! | `campus-loop` | straight, 45 deg bend, curve, U-turn at the top, back down | 81.7 m, 79.8 s |
-//! | `campus-shuttle` | a GeoJSON route on the Polo II campus, Coimbra, two stops (`routes/`) | 454.1 m, 250.0 s |
+//! | `campus-shuttle` | a GeoJSON route on the Polo II campus, Coimbra, two stops (`routes/`) | 454.1 m, 250.0 s (50 s waiting) |
 //! | `parallel-park` | past a 6 m gap, back into it through an S, forward 1 m (two cusps) | 22.8 m, 37.0 s |
-//! | `three-point-turn` | forward left, back right, forward the other way in a 10 m street (two cusps) | |
+//! | `three-point-turn` | forward left, back right, forward the other way in a 10 m street (two cusps) | 25.2 m, 44.3 s |
 //!
 //! A waypoint of a file may carry the route fields of [`cybercar_core::planner::Waypoint`]
 //! (`stop`, `dwell_s`, `name`, `speed_max`, `reverse`): [`builtin_waypoints`] keeps them,
