@@ -273,7 +273,7 @@ fn a_run_on_a_route_writes_its_route_figure() {
         ]
     );
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    // The tracking SMC stays on the planned path: within 2 mm (1.0 mm measured).
+    // The tracking SMC stays on the planned path: within 2 mm (1.77 mm measured, through both stops).
     assert!(doc["metrics"]["max_lateral_error_m"].as_f64().unwrap() < 2e-3);
     std::fs::remove_dir_all(&dir).unwrap();
 }
