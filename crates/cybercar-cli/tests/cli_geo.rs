@@ -2,36 +2,17 @@
 //! origin in `--json`, `--origin`, `route.png`, one line and exit 2 for each bad route) and
 //! `cybercar run campus-shuttle --figures`.
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn cybercar(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cybercar"))
-        .args(args)
-        .output()
-        .expect("the cybercar binary runs")
-}
+mod common;
+use common::{cybercar, json_of};
 
 /// The built-in scenario's route (Coimbra, Polo II; two stops).
 fn campus() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cybercar-sim/routes/campus-shuttle.geojson")
 }
 
-/// A scratch file for one test, in a directory of this test run's own.
 fn scratch(name: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cybercar-cli-geo-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, contents).unwrap();
-    p
-}
-
-fn json_of(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON document")
+    common::scratch_in("geo", name, contents)
 }
 
 /// One line on stderr and exit 2; returns the line.

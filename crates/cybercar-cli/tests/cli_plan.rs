@@ -1,28 +1,20 @@
 //! `cybercar plan` end to end: the real binary, its stdout, stderr and exit codes.
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn cybercar(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cybercar"))
-        .args(args)
-        .output()
-        .expect("the cybercar binary runs")
-}
+mod common;
+use common::cybercar;
 
 /// The paper's reference file (a copy of ../shared/reference/solea-nunes-2006.json).
 fn reference_file() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/solea-nunes-2006.json")
 }
 
-/// A scratch file for one test, in a directory of this test run's own.
 fn scratch(name: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cybercar-cli-plan-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, contents).unwrap();
-    p
+    common::scratch_in("plan", name, contents)
 }
 
+/// The run's one-line JSON object (stdout holds exactly one line).
 fn json_of(out: &Output) -> serde_json::Value {
     assert!(
         out.status.success(),

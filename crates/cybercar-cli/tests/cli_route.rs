@@ -1,14 +1,10 @@
 //! `cybercar plan` on routes: stops, speed zones and a moving start from the real binary; the
 //! JSON's legs and stops, and every bad route field as one line and exit 2.
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn cybercar(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cybercar"))
-        .args(args)
-        .output()
-        .expect("the cybercar binary runs")
-}
+mod common;
+use common::{cybercar, json_of};
 
 /// The worked example of docs/planner.md.
 fn example() -> PathBuf {
@@ -16,20 +12,7 @@ fn example() -> PathBuf {
 }
 
 fn scratch(name: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("cybercar-cli-route-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, contents).unwrap();
-    p
-}
-
-fn json_of(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON document")
+    common::scratch_in("route", name, contents)
 }
 
 /// One line on stderr, exit 2, nothing on stdout; the line.

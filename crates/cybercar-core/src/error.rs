@@ -93,6 +93,40 @@ pub enum PlanError {
     },
 }
 
+impl PlanError {
+    /// The error of a part of a route whose first waypoint is the route's `first`, with its
+    /// waypoint or segment index counted from the route's start.
+    pub(crate) fn counted_from(self, first: usize) -> PlanError {
+        match self {
+            PlanError::NonFinite { waypoint } => PlanError::NonFinite {
+                waypoint: waypoint + first,
+            },
+            PlanError::CoincidentWaypoints { waypoint } => PlanError::CoincidentWaypoints {
+                waypoint: waypoint + first,
+            },
+            PlanError::NoHeading { waypoint } => PlanError::NoHeading {
+                waypoint: waypoint + first,
+            },
+            PlanError::HeadingReversal { segment } => PlanError::HeadingReversal {
+                segment: segment + first,
+            },
+            PlanError::Uncomfortable { segment } => PlanError::Uncomfortable {
+                segment: segment + first,
+            },
+            PlanError::SteeringLimit {
+                segment,
+                curvature,
+                limit,
+            } => PlanError::SteeringLimit {
+                segment: segment + first,
+                curvature,
+                limit,
+            },
+            other => other,
+        }
+    }
+}
+
 impl fmt::Display for PlanError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {

@@ -63,38 +63,6 @@ fn body_heading(theta: f64, gear: Gear) -> f64 {
     }
 }
 
-/// `e` with its waypoint or segment index counted from the route's start, for a leg whose first
-/// waypoint is the route's `first`.
-fn shifted(e: PlanError, first: usize) -> PlanError {
-    match e {
-        PlanError::NonFinite { waypoint } => PlanError::NonFinite {
-            waypoint: waypoint + first,
-        },
-        PlanError::CoincidentWaypoints { waypoint } => PlanError::CoincidentWaypoints {
-            waypoint: waypoint + first,
-        },
-        PlanError::NoHeading { waypoint } => PlanError::NoHeading {
-            waypoint: waypoint + first,
-        },
-        PlanError::HeadingReversal { segment } => PlanError::HeadingReversal {
-            segment: segment + first,
-        },
-        PlanError::Uncomfortable { segment } => PlanError::Uncomfortable {
-            segment: segment + first,
-        },
-        PlanError::SteeringLimit {
-            segment,
-            curvature,
-            limit,
-        } => PlanError::SteeringLimit {
-            segment: segment + first,
-            curvature,
-            limit,
-        },
-        other => other,
-    }
-}
-
 /// The route's single-direction legs, in order: a new leg starts at every waypoint whose
 /// `reverse` differs from the one before it (a cusp), and shares that waypoint with the leg it
 /// ends. Headings not given are chosen per leg along its direction of travel.
@@ -139,7 +107,7 @@ pub fn split_legs(points: &[Waypoint]) -> Result<Vec<DirectionLeg>, PlanError> {
                 w.theta = Some(body_heading(body_heading(end, prev.gear), gear));
             }
         }
-        let travel = pose_waypoints(&leg).map_err(|e| shifted(e, first))?;
+        let travel = pose_waypoints(&leg).map_err(|e| e.counted_from(first))?;
         legs.push(DirectionLeg {
             first,
             gear,

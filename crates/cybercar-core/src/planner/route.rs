@@ -150,7 +150,7 @@ pub fn plan_route<S: Real>(
                 .map(|p| Pose::new(S::from_f64(p.x), S::from_f64(p.y), S::from_f64(p.theta)))
                 .collect();
             let leg_zones = has_zones.then(|| &zones[from..to]);
-            let leg = plan_leg(&poses, leg_zones, &leg_config).map_err(|e| on_route(e, from))?;
+            let leg = plan_leg(&poses, leg_zones, &leg_config).map_err(|e| e.counted_from(from))?;
             legs.push(if d.gear.is_reverse() {
                 leg.with_gear(Gear::Reverse)
             } else {
@@ -207,37 +207,6 @@ pub fn plan_route<S: Real>(
     }
     let legs = joined.legs().to_vec();
     Ok(joined.with_route(legs, stops))
-}
-
-/// A leg's error renamed for the whole route (its waypoints start at `from`).
-fn on_route(e: PlanError, from: usize) -> PlanError {
-    match e {
-        PlanError::NonFinite { waypoint } => PlanError::NonFinite {
-            waypoint: waypoint + from,
-        },
-        PlanError::CoincidentWaypoints { waypoint } => PlanError::CoincidentWaypoints {
-            waypoint: waypoint + from,
-        },
-        PlanError::NoHeading { waypoint } => PlanError::NoHeading {
-            waypoint: waypoint + from,
-        },
-        PlanError::HeadingReversal { segment } => PlanError::HeadingReversal {
-            segment: segment + from,
-        },
-        PlanError::Uncomfortable { segment } => PlanError::Uncomfortable {
-            segment: segment + from,
-        },
-        PlanError::SteeringLimit {
-            segment,
-            curvature,
-            limit,
-        } => PlanError::SteeringLimit {
-            segment: segment + from,
-            curvature,
-            limit,
-        },
-        other => other,
-    }
 }
 
 /// Joins legs planned one by one into one trajectory: leg l + 1 starts `dwell_s[l]` s after
