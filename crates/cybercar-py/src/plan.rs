@@ -633,7 +633,8 @@ impl Trajectory {
     }
 
     /// The legs between rests, one dict each: `from`, `to` (waypoint indices), `t_start_s`,
-    /// `t_end_s` (s). One leg for a route without stops.
+    /// `t_end_s` (s) and `reverse` (driven backwards). One leg for a route without stops or
+    /// cusps.
     #[getter]
     fn legs<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         self.inner
@@ -645,6 +646,7 @@ impl Trajectory {
                 d.set_item("to", l.to)?;
                 d.set_item("t_start_s", l.t_start_s)?;
                 d.set_item("t_end_s", l.t_end_s)?;
+                d.set_item("reverse", l.reverse)?;
                 Ok(d)
             })
             .collect()
