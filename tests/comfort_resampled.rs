@@ -71,7 +71,8 @@ fn check(t: &Trajectory<f64>) -> Result<(), TestCaseError> {
         );
     }
     let total = t.total_comfort();
-    let want = aw(d.long_sq.iter().sum(), d.lat_sq.iter().sum(), t.duration());
+    // The trip's aw is over its moving time (every dwell at a stop excluded; t_fin without stops).
+    let want = aw(d.long_sq.iter().sum(), d.lat_sq.iter().sum(), t.moving_time());
     prop_assert!(
         close(total.aw, want),
         "aw: planned {} resampled {want}",
@@ -231,23 +232,16 @@ fn peaks_only_figures_are_the_trajectorys() {
 
 #[test]
 fn built_in_paths_need_no_subdivision_and_match_their_resampling() {
-    let mut paths = vec![(
-        "solea".to_string(),
-        cybercar::example::SOLEA_NUNES_2006.to_vec(),
-    )];
+    // Every built-in path as a route: its stops and its legs driven backwards included.
     for name in cybercar::sim::paths::builtin_path_names() {
-        paths.push((
-            name.to_string(),
-            cybercar::sim::paths::builtin_path(name).unwrap(),
-        ));
-    }
-    for (name, w) in &paths {
+        let w = cybercar::sim::paths::builtin_waypoints(name).unwrap();
         for objective in [Objective::Paper, Objective::MinTime, Objective::PeaksOnly] {
             let cfg = PlannerConfig {
                 objective,
                 ..PlannerConfig::default()
             };
-            let t = plan(w, &cfg).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let t = cybercar::planner::route::plan_route::<f64>(&w, &cfg)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(refined_pieces(&t), 0, "{name} {}", objective.name());
             check(&t).unwrap_or_else(|e| panic!("{name} {}: {e}", objective.name()));
         }
