@@ -42,19 +42,19 @@ macro_rules! __cybercar_vehicle {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __cybercar_build_car {
-    (car reference $law:ident, $c:ident, $ctx:ident) => {
-        $crate::laws::ViaReference::<$law<f64>>::build($c, $ctx)
+    (car reference $law:ident $reverses:literal, $c:ident, $ctx:ident) => {
+        $crate::laws::ViaReference::<$law<f64>>::build($c, $ctx, $reverses)
     };
-    (car foot_point $law:ident, $c:ident, $ctx:ident) => {
+    (car foot_point $law:ident $reverses:literal, $c:ident, $ctx:ident) => {
         $crate::laws::ViaFootPoint::<$law<f64>>::build($c, $ctx)
     };
-    (car goal $law:ident, $c:ident, $ctx:ident) => {
+    (car goal $law:ident $reverses:literal, $c:ident, $ctx:ident) => {
         $crate::laws::ViaGoal::<$law<f64>>::build($c, $ctx)
     };
-    (car control_point $law:ident, $c:ident, $ctx:ident) => {
+    (car control_point $law:ident $reverses:literal, $c:ident, $ctx:ident) => {
         $crate::laws::ViaControlPoint::<$law<f64>>::build($c, $ctx)
     };
-    (agv $via:ident $law:ident, $c:ident, $ctx:ident) => {{
+    (agv $via:ident $law:ident $reverses:literal, $c:ident, $ctx:ident) => {{
         let _ = ($c, $ctx);
         Err($crate::error::SimError::invalid(
             "controller.kind",
@@ -248,7 +248,7 @@ macro_rules! define_controllers {
             /// Builds the car law (allocates once; the steps do not).
             pub fn car_law<'p>(&self, ctx: &$crate::laws::CarContext<'p>) -> Result<Box<dyn $crate::laws::CarLaw + 'p>, $crate::error::SimError> {
                 match self {
-                    $(ControllerSpec::$variant(c) => $crate::__cybercar_build_car!($vehicle $via $law, c, ctx),)*
+                    $(ControllerSpec::$variant(c) => $crate::__cybercar_build_car!($vehicle $via $law $reverses, c, ctx),)*
                 }
             }
 

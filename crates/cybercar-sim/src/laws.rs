@@ -367,24 +367,31 @@ fn agv_command(
     }
 }
 
-/// A core law that reads the reference and the car's measurements ([`CarInput`]).
+/// A core law that reads the reference and the car's measurements ([`CarInput`]), and whether it
+/// tracks a reverse reference itself (its registry line's `reverses`: the law reads the gear).
 #[derive(Debug)]
-pub struct ViaReference<L>(pub L);
+pub struct ViaReference<L> {
+    /// The law.
+    pub law: L,
+    /// Whether the law tracks a reverse reference.
+    pub reverses: bool,
+}
 
 impl<L> ViaReference<L>
 where
     L: Law<f64, Input = CarInput<f64>> + core::fmt::Debug + 'static,
     L::Output: CarCommands<f64>,
 {
-    /// Builds the law from its configuration.
+    /// Builds the law from its configuration; `reverses`: whether it tracks a reverse reference.
     pub fn build<'p>(
         config: &L::Config,
         ctx: &CarContext<'p>,
+        reverses: bool,
     ) -> Result<Box<dyn CarLaw + 'p>, SimError> {
-        Ok(Box::new(ViaReference(build_core::<L>(
-            config,
-            ctx.period_s,
-        )?)))
+        Ok(Box::new(ViaReference {
+            law: build_core::<L>(config, ctx.period_s)?,
+            reverses,
+        }))
     }
 }
 
@@ -400,8 +407,12 @@ where
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
         let input = i.car_input();
-        let o = self.0.step(&input, i.dt);
+        let o = self.law.step(&input, i.dt);
         commands(&o, terms, input.reference.v)
+    }
+
+    fn reverses(&self) -> bool {
+        self.reverses
     }
 }
 

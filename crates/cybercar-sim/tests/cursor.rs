@@ -2,6 +2,7 @@
 //! built-in trajectory at the control rates, forward and after backward jumps; the warm-started
 //! closest point agrees with the local-scan one.
 
+use cybercar_core::path::ClosestPointTracker;
 use cybercar_core::RefSample;
 use cybercar_sim::paths::builtin_path_names;
 use cybercar_sim::plan::Plan;
@@ -133,34 +134,46 @@ fn path_plans() -> Vec<(&'static str, Plan)> {
 fn warm_started_closest_point_matches_the_local_scan_on_every_builtin_path() {
     for (name, plan) in path_plans() {
         let path = plan.trajectory().path();
-        let (mut warm, mut scan) = (plan.tracker(), plan.tracker());
-        // A control point 5 mm further along each step (5 m/s at 1 kHz) wobbling up to 0.5 m
-        // either side with a 7 m wavelength: a car weaving about its path.
-        let mut s = 0.0;
         let mut worst = 0.0f64;
         let mut worst_theta = 0.0f64;
         let mut steps = 0u32;
-        while s < path.length() + 0.5 {
-            let p = path.point_at(s.min(path.length()));
-            let off = 0.5 * (std::f64::consts::TAU * s / 7.0).sin();
-            let (sn, cs) = p.pose.theta.sin_cos();
-            let (x, y) = (p.pose.x - off * sn, p.pose.y + off * cs);
-            let a = warm.update(x, y);
-            let b = scan.update_scan(x, y);
-            let (la, lb) = (warm.last(), scan.last());
-            for d in [
-                a.pose.x - b.pose.x,
-                a.pose.y - b.pose.y,
-                a.s - b.s,
-                la.offset - lb.offset,
-            ] {
-                worst = worst.max(d.abs());
+        // Leg by leg: a route with cusps doubles back on itself, and its closest point is
+        // tracked on the current leg (cybercar_sim::leg_tracker); one leg is the whole path.
+        for leg in plan.trajectory().legs() {
+            let segments = &path.segments()[leg.from..leg.to];
+            let (Some(first), Some(last)) = (segments.first(), segments.last()) else {
+                continue;
+            };
+            let (start, end) = (first.s_start, last.s_start + last.curve.length());
+            let (mut warm, mut scan) = (
+                ClosestPointTracker::from_segments(segments),
+                ClosestPointTracker::from_segments(segments),
+            );
+            // A control point 5 mm further along each step (5 m/s at 1 kHz) wobbling up to 0.5 m
+            // either side with a 7 m wavelength: a car weaving about its path.
+            let mut s = start;
+            while s < end + 0.5 {
+                let p = path.point_at(s.min(end));
+                let off = 0.5 * (std::f64::consts::TAU * s / 7.0).sin();
+                let (sn, cs) = p.pose.theta.sin_cos();
+                let (x, y) = (p.pose.x - off * sn, p.pose.y + off * cs);
+                let a = warm.update(x, y);
+                let b = scan.update_scan(x, y);
+                let (la, lb) = (warm.last(), scan.last());
+                for d in [
+                    a.pose.x - b.pose.x,
+                    a.pose.y - b.pose.y,
+                    a.s - b.s,
+                    la.offset - lb.offset,
+                ] {
+                    worst = worst.max(d.abs());
+                }
+                // The warm path carries the heading angle from the last foot point (no atan2), and
+                // never to the other side of the +-pi cut (so no wrapping here).
+                worst_theta = worst_theta.max((a.pose.theta - b.pose.theta).abs());
+                s += 0.005;
+                steps += 1;
             }
-            // The warm path carries the heading angle from the last foot point (no atan2), and
-            // never to the other side of the +-pi cut (so no wrapping here).
-            worst_theta = worst_theta.max((a.pose.theta - b.pose.theta).abs());
-            s += 0.005;
-            steps += 1;
         }
         // The same foot point as the scan within 1e-9 m (both stop Newton at a step
         // below 1e-12 in u; the curves are tens of metres long at most).

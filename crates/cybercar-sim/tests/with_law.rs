@@ -27,6 +27,9 @@ impl CarLaw for Delegate<Box<dyn CarLaw + '_>> {
     fn metric_frame(&self) -> cybercar_sim::laws::MetricFrame {
         self.0.metric_frame()
     }
+    fn reverses(&self) -> bool {
+        self.0.reverses()
+    }
 }
 
 impl AgvLaw for Delegate<Box<dyn AgvLaw>> {
