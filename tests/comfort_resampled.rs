@@ -72,7 +72,11 @@ fn check(t: &Trajectory<f64>) -> Result<(), TestCaseError> {
     }
     let total = t.total_comfort();
     // The trip's aw is over its moving time (every dwell at a stop excluded; t_fin without stops).
-    let want = aw(d.long_sq.iter().sum(), d.lat_sq.iter().sum(), t.moving_time());
+    let want = aw(
+        d.long_sq.iter().sum(),
+        d.lat_sq.iter().sum(),
+        t.moving_time(),
+    );
     prop_assert!(
         close(total.aw, want),
         "aw: planned {} resampled {want}",
