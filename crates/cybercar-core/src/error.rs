@@ -96,6 +96,7 @@ pub enum PlanError {
 impl PlanError {
     /// The error of a part of a route whose first waypoint is the route's `first`, with its
     /// waypoint or segment index counted from the route's start.
+    #[cfg(feature = "alloc")]
     pub(crate) fn counted_from(self, first: usize) -> PlanError {
         match self {
             PlanError::NonFinite { waypoint } => PlanError::NonFinite {
