@@ -106,13 +106,10 @@ fn control_sample<S: Wire>(w: [S::W; 11]) -> ControlSample<S> {
         accel_long,
         accel_lat,
         w_dot,
-        // The wire carries the signed speed: a negative one is reverse (a reverse leg's sample
-        // at rest reads as forward here; a reversing firmware sends its gear apart).
-        gear: if v < S::zero() {
-            Gear::Reverse
-        } else {
-            Gear::Forward
-        },
+        // The wire carries no gear: the step ELFs measure the forward law (its text and
+        // instruction budgets). A reversing firmware fills the gear from its trajectory's
+        // segment (`SegmentPlan::gear`), which the sample of an exported trajectory carries.
+        gear: Gear::Forward,
     }
 }
 

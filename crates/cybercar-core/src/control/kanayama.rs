@@ -139,15 +139,23 @@ impl<S: Real> Kanayama<S> {
     /// Kanayama et al. for the mirrored car (its proof needs v_d > 0, which the travel frame
     /// gives), the errors the travel frame's, the speed (<= 0) and steering the car's.
     pub fn step(&mut self, input: &KanayamaInput<S>, dt: S) -> KanayamaOutput<S> {
-        if input.reference.gear.is_reverse() {
-            let mut o = self.step_forward(&super::reverse::travel_input(input), dt);
+        // One call of the forward law for both gears (inlined once: the step's code size).
+        let reverse = input.reference.gear.is_reverse();
+        let travel;
+        let input = if reverse {
+            travel = super::reverse::travel_input(input);
+            &travel
+        } else {
+            input
+        };
+        let mut o = self.step_forward(input, dt);
+        if reverse {
             o.speed_law = -o.speed_law;
             o.speed = -o.speed;
             o.steering_feedforward = -o.steering_feedforward;
             o.steering = -o.steering;
-            return o;
         }
-        self.step_forward(input, dt)
+        o
     }
 
     /// The law forwards.

@@ -219,25 +219,28 @@ impl<S: Real> TrackingSmc<S> {
     /// [-speed_max, -speed_min]).
     #[inline]
     pub fn step(&mut self, input: &TrackingInput<S>, dt: S) -> TrackingOutput<S> {
-        if input.reference.gear.is_reverse() {
-            return self.step_reverse(input, dt);
+        // One call of the forward law for both gears (inlined once: the step's code size).
+        let reverse = input.reference.gear.is_reverse();
+        let travel;
+        let input = if reverse {
+            // The forward law on the travel-frame input; the integrator holds the car's v_c.
+            travel = super::reverse::travel_input(input);
+            self.state.speed = -self.state.speed;
+            &travel
+        } else {
+            input
+        };
+        let mut o = self.step_forward(input, dt);
+        if reverse {
+            // The commands mapped back: v -> -v, phi -> -phi.
+            self.state.speed = -self.state.speed;
+            o.accel_equivalent = -o.accel_equivalent;
+            o.accel_switching = -o.accel_switching;
+            o.accel = -o.accel;
+            o.speed = -o.speed;
+            o.steering_feedforward = -o.steering_feedforward;
+            o.steering = -o.steering;
         }
-        self.step_forward(input, dt)
-    }
-
-    /// [`step`](Self::step) of a reverse reference: the forward law on the travel-frame input,
-    /// the commands mapped back (v -> -v, phi -> -phi). The integrator holds the car's v_c.
-    #[inline(never)]
-    fn step_reverse(&mut self, input: &TrackingInput<S>, dt: S) -> TrackingOutput<S> {
-        self.state.speed = -self.state.speed;
-        let mut o = self.step_forward(&super::reverse::travel_input(input), dt);
-        self.state.speed = -self.state.speed;
-        o.accel_equivalent = -o.accel_equivalent;
-        o.accel_switching = -o.accel_switching;
-        o.accel = -o.accel;
-        o.speed = -o.speed;
-        o.steering_feedforward = -o.steering_feedforward;
-        o.steering = -o.steering;
         o
     }
 
