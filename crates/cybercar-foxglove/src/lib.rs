@@ -380,15 +380,15 @@ pub fn publish(
     let mut trail_poses: Vec<Pose> = Vec::with_capacity(run.trail_at.len());
     let mut next_trail = 0usize;
     let mut buf = Vec::with_capacity(256);
+    let mut tf = messages::transform(first_ns, 0.0, 0.0, 0.0);
     for (j, &k) in run.kept.iter().enumerate() {
         let ns = time_ns(log.time[k]);
         if j > 0 {
             before(j, ns)?;
         }
         let (x, y, yaw) = (xs[k], ys[k], headings[k]);
-        channels
-            .tf
-            .log_with_time(&messages::transform(ns, x, y, yaw), ns);
+        messages::move_transform(&mut tf, ns, x, y, yaw);
+        channels.tf.log_with_time(&tf, ns);
         if let Some((g, route)) = geo {
             g.log_fix(route, ns, x, y, yaw);
         }

@@ -70,6 +70,14 @@ pub fn transform(ns: u64, x: f64, y: f64, yaw: f64) -> FrameTransform {
     }
 }
 
+/// Moves a `/tf` message to time `ns` and pose (x, y), m, `yaw`, rad, keeping its frame names:
+/// the writer reuses one message rather than allocating the frame names for every sample.
+pub fn move_transform(tf: &mut FrameTransform, ns: u64, x: f64, y: f64, yaw: f64) {
+    tf.timestamp = Some(stamp(ns));
+    tf.translation = Some(Vector3 { x, y, z: 0.0 });
+    tf.rotation = Some(yaw_quaternion(yaw));
+}
+
 /// A `/trail` message: the driven poses so far, in `world`.
 pub fn trail(ns: u64, poses: &[Pose]) -> PosesInFrame {
     PosesInFrame {
@@ -189,6 +197,12 @@ pub struct SignalSchema {
     pub full_name: String,
     /// The field names, in wire order (numbers 2, 3, ...).
     pub fields: Vec<String>,
+    /// The encoded fields after the timestamp with every value 0: each field's protobuf key
+    /// (number, wire type 64-bit) and 8 value bytes. Built once, as a run logs tens of thousands
+    /// of messages per channel; a message copies it and fills in the values.
+    body: Vec<u8>,
+    /// Where each field's 8 value bytes start in `body`, in wire order.
+    value_at: Vec<usize>,
 }
 
 impl SignalSchema {
@@ -211,9 +225,18 @@ impl SignalSchema {
                 });
             }
         }
+        let mut body = Vec::with_capacity(fields.len() * 10);
+        let mut value_at = Vec::with_capacity(fields.len());
+        for number in (2u32..).take(fields.len()) {
+            prost::encoding::encode_key(number, prost::encoding::WireType::SixtyFourBit, &mut body);
+            value_at.push(body.len());
+            body.extend_from_slice(&0f64.to_le_bytes());
+        }
         Ok(SignalSchema {
             full_name: format!("{PACKAGE}.{name}"),
             fields: fields.to_vec(),
+            body,
+            value_at,
         })
     }
 
@@ -279,10 +302,14 @@ impl SignalSchema {
             nanos: (ns % 1_000_000_000) as i32,
         };
         prost::encoding::message::encode(1, &ts, buf);
-        for (number, v) in (2u32..).zip(values) {
-            // Every field is written, zeros too: a reader sees each value the run logged.
-            prost::encoding::encode_key(number, prost::encoding::WireType::SixtyFourBit, buf);
-            buf.extend_from_slice(&v.to_le_bytes());
+        // Every field is written, zeros too: a reader sees each value the run logged.
+        let start = buf.len();
+        buf.extend_from_slice(&self.body);
+        let body = &mut buf[start..];
+        for (&at, v) in self.value_at.iter().zip(values) {
+            if let Some(slot) = body.get_mut(at..at + 8) {
+                slot.copy_from_slice(&v.to_le_bytes());
+            }
         }
     }
 }

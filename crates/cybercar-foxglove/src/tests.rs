@@ -515,3 +515,35 @@ fn a_bound_server_reports_its_url_and_stops_on_cancel() {
     let e = server.run(&AtomicBool::new(true)).err().unwrap();
     assert!(matches!(e, live::LiveError::Interrupted(_)), "{e}");
 }
+
+#[test]
+fn signal_messages_decode_field_by_field_past_one_byte_keys() {
+    // 20 fields: numbers 2..=21, so keys from 16 on take two bytes.
+    let fields: Vec<String> = (0..20).map(|i| format!("f{i}")).collect();
+    let s = messages::SignalSchema::new("/wide", &fields).unwrap();
+    let values: Vec<f64> = (0..20).map(|i| i as f64 * 0.5 - 3.25).collect();
+    let mut buf = vec![0xAA; 7]; // stale bytes: encode clears the buffer first
+    let ns = 12_345_678_901;
+    s.encode(&mut buf, ns, values.iter().copied());
+    let mut rest: &[u8] = &buf;
+    let (number, wire) = prost::encoding::decode_key(&mut rest).unwrap();
+    assert_eq!(
+        (number, wire),
+        (1, prost::encoding::WireType::LengthDelimited)
+    );
+    let len = prost::encoding::decode_varint(&mut rest).unwrap() as usize;
+    let ts = <prost_types::Timestamp as prost::Message>::decode(&rest[..len]).unwrap();
+    assert_eq!((ts.seconds, ts.nanos), (12, 345_678_901));
+    rest = &rest[len..];
+    for (i, v) in values.iter().enumerate() {
+        let (number, wire) = prost::encoding::decode_key(&mut rest).unwrap();
+        assert_eq!(
+            (number, wire),
+            (i as u32 + 2, prost::encoding::WireType::SixtyFourBit)
+        );
+        let (bytes, tail) = rest.split_at(8);
+        assert_eq!(f64::from_le_bytes(bytes.try_into().unwrap()), *v);
+        rest = tail;
+    }
+    assert!(rest.is_empty());
+}
