@@ -367,6 +367,23 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         incremental::control_sample_at(t, m, curve, s0, gear, |_| None)
     }
 
+    /// [`control_sample_segment`](Self::control_sample_segment) and the path tangent there in
+    /// the direction of travel (angle, rad, and (sin, cos)): an incremental block's anchor.
+    #[inline(always)]
+    pub(crate) fn control_sample_and_tangent_segment(
+        &self,
+        k: usize,
+        t: S,
+    ) -> ((ControlSample<S>, (S, S)), (S, (S, S))) {
+        let Some((m, curve, s0, gear)) = self.local_with_gear(k, t) else {
+            return (
+                (ControlSample::default(), (S::zero(), S::one())),
+                (S::zero(), (S::zero(), S::one())),
+            );
+        };
+        incremental::control_sample_and_tangent_at(t, m, curve, s0, gear, |_| None)
+    }
+
     /// The reference steering angle phi_d = atan(l kappa) at curvature `curvature` (1/m) for
     /// the trajectory's wheelbase l, rad: the one field of a [`RefSample`] a
     /// [`ControlSample`] leaves out.

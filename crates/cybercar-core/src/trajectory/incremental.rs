@@ -82,7 +82,8 @@ pub struct IncrementalReference<'a, S> {
     /// The constant ones: the arc length's third, the speed's second and the acceleration's
     /// first difference.
     steady: (S, S, S),
-    /// The anchor's heading angle, rad, and its (sin, cos), once the block needed them.
+    /// The anchor's path tangent in the direction of travel (angle, rad, and its (sin, cos)),
+    /// once the block needed it: what the block's headings are carried from.
     anchor_heading: Option<(S, (S, S))>,
 }
 
@@ -178,11 +179,13 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
         self.seek(k);
         let t = self.time(k);
         if !self.anchor.moving || k == self.anchor.k {
-            let (c, heading) = self.traj.control_sample_segment(self.anchor.seg, t);
+            let (sample, tangent) = self
+                .traj
+                .control_sample_and_tangent_segment(self.anchor.seg, t);
             if self.anchor.moving {
-                self.anchor_heading = Some((c.pose.theta, heading));
+                self.anchor_heading = Some(tangent);
             }
-            return (c, heading);
+            return sample;
         }
         let Some((m, curve, s0)) = self.local() else {
             return (ControlSample::default(), (S::zero(), S::one()));
@@ -223,13 +226,13 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
             .map_or(Gear::Forward, |p| p.gear)
     }
 
-    /// The anchor's heading (from atan2) and its (sin, cos), as the random-access sample has it.
+    /// The anchor's path tangent (angle from atan2, rad, and its (sin, cos)), as the
+    /// random-access sample has it.
     #[inline(never)]
     fn anchor_heading_now(&self) -> (S, (S, S)) {
-        let (c, heading) = self
-            .traj
-            .control_sample_segment(self.anchor.seg, self.time(self.anchor.k));
-        (c.pose.theta, heading)
+        self.traj
+            .control_sample_and_tangent_segment(self.anchor.seg, self.time(self.anchor.k))
+            .1
     }
 
     /// The segment-local motion at the current step (arc length clamped to the curve, at rest
@@ -399,13 +402,32 @@ pub(super) fn control_sample_at<S: Real>(
     gear: Gear,
     carried: impl FnOnce((S, S)) -> Option<S>,
 ) -> (ControlSample<S>, (S, S)) {
+    control_sample_and_tangent_at(t, m, curve, s0, gear, carried).0
+}
+
+/// [`control_sample_at`] and the path tangent there: its angle (rad) and (sin, cos), in the
+/// direction of travel. Forward that is the sample's heading; in reverse the body's heading is
+/// the tangent's plus pi, and the tangent is what a nearby step's heading is carried from.
+#[inline(always)]
+pub(super) fn control_sample_and_tangent_at<S: Real>(
+    t: S,
+    m: Motion<S>,
+    curve: &QuinticSegment<S>,
+    s0: S,
+    gear: Gear,
+    carried: impl FnOnce((S, S)) -> Option<S>,
+) -> ((ControlSample<S>, (S, S)), (S, (S, S))) {
     let u = curve.u_at_arc_length_approx(m.s);
     let (p, heading) = curve.eval_with_heading_from(u, carried);
+    let tangent = (p.theta, heading);
     if gear.is_reverse() {
         // The body faces against the travel: its heading's (sin, cos) is the tangent's negated.
         return (
-            super::reverse_sample(t, s0 + m.s, &m, &p),
-            (-heading.0, -heading.1),
+            (
+                super::reverse_sample(t, s0 + m.s, &m, &p),
+                (-heading.0, -heading.1),
+            ),
+            tangent,
         );
     }
     let k_ds = p.dcurvature_ds;
@@ -422,7 +444,7 @@ pub(super) fn control_sample_at<S: Real>(
         w_dot: m.a * p.curvature + m.v * m.v * k_ds,
         gear: Gear::Forward,
     };
-    (sample, heading)
+    ((sample, heading), tangent)
 }
 
 /// The heading angle (rad, in (-pi, pi)) of the unit tangent `to` = (sin, cos) from the angle
@@ -464,6 +486,17 @@ mod tests {
     /// Largest |incremental - random access| over every step of `traj` at `dt`, plus 100 steps
     /// at rest past the end: (position and arc length, m; heading, rad; speed, m/s).
     fn drift(traj: &crate::trajectory::Trajectory<f64>, dt: f64) -> (f64, f64, f64) {
+        // The heading's (sin, cos) against sin_cos of its angle: the ulp or two of a unit tangent.
+        drift_within(traj, dt, 1e-15)
+    }
+
+    /// [`drift`], with `trig_tol` the bound of the heading's (sin, cos) against sin_cos of its
+    /// angle.
+    fn drift_within(
+        traj: &crate::trajectory::Trajectory<f64>,
+        dt: f64,
+        trig_tol: f64,
+    ) -> (f64, f64, f64) {
         let view = traj.view();
         let mut inc = view.incremental(dt);
         let n = (traj.duration() / dt) as u64 + 100;
@@ -480,12 +513,10 @@ mod tests {
             dv = dv
                 .max((c.v - r.v).abs())
                 .max((c.accel_long - r.accel_long).abs());
-            // The heading's (sin, cos) is that of the sample's own angle, to the ulp or two of a
-            // unit tangent against sin_cos.
             let (rs, rc) = c.pose.theta.sin_cos();
             assert!(
-                (sn - rs).abs() < 1e-15 && (cs - rc).abs() < 1e-15,
-                "step {k}"
+                (sn - rs).abs() < trig_tol && (cs - rc).abs() < trig_tol,
+                "step {k}: {sn:e} {rs:e} {cs:e} {rc:e}"
             );
             let m = inc.motion(k);
             assert_eq!((m.s, m.v, m.a), (c.s, c.v, c.accel_long));
@@ -605,6 +636,45 @@ mod tests {
         }
         // 1.5 s (1500 steps, one either way at the ends) at each of the 14 inner waypoints.
         assert!((14 * 1499..=14 * 1501).contains(&held), "{held} steps held");
+    }
+
+    #[test]
+    fn a_reverse_block_carries_its_headings_from_the_anchor_tangent() {
+        let fwd = plan(&SOLEA_NUNES_2006, &PlannerConfig::default()).unwrap();
+        let rev = fwd.with_gear(Gear::Reverse);
+        // The body faces against the travel, yet the drift contract holds. The body's angle,
+        // the tangent's plus pi, rounds at a magnitude up to 2 pi (ulp 8.9e-16) before its wrap,
+        // on top of the carried tangent angle's few ulps: its sin_cos then meets the negated unit
+        // tangent within two ulps of 2 pi.
+        let (dm, dr, dv) = drift_within(&rev, 1e-3, 1.8e-15);
+        assert!(
+            dm < 1e-12 && dr < 1e-12 && dv < 1e-12,
+            "{dm:e} {dr:e} {dv:e}"
+        );
+        let view = rev.view();
+        let mut inc = view.incremental(1e-3);
+        let pi = core::f64::consts::PI;
+        let mut checked = 0;
+        for k in 1..20_000u64 {
+            inc.control_sample(k);
+            if k == inc.anchor.k {
+                continue;
+            }
+            // Inside a block: the anchor holds the travel tangent (the body heading minus pi),
+            // which the step's tangent is a small turn away from (so no atan2 is needed).
+            let (angle, (sn, cs)) = inc.anchor_heading.expect("a moving block's anchor");
+            let body = rev.sample(inc.anchor.k as f64 * 1e-3).pose.theta;
+            let (bs, bc) = body.sin_cos();
+            // Unit-vector roundings of the tangent against sin_cos, a few ulps.
+            assert!(
+                (sn + bs).abs() < 1e-15 && (cs + bc).abs() < 1e-15,
+                "step {k}"
+            );
+            let turned = crate::angle::wrap_angle(body - pi - angle);
+            assert!(turned.abs() < 1e-14, "step {k}: {turned:e}");
+            checked += 1;
+        }
+        assert!(checked > 19_000, "{checked} steps inside blocks");
     }
 
     #[test]
