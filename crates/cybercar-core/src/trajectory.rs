@@ -374,7 +374,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         &self,
         k: usize,
         t: S,
-    ) -> ((ControlSample<S>, (S, S)), (S, (S, S))) {
+    ) -> incremental::SampleAndTangent<S> {
         let Some((m, curve, s0, gear)) = self.local_with_gear(k, t) else {
             return (
                 (ControlSample::default(), (S::zero(), S::one())),

@@ -405,6 +405,12 @@ pub(super) fn control_sample_at<S: Real>(
     control_sample_and_tangent_at(t, m, curve, s0, gear, carried).0
 }
 
+/// A path tangent: its angle, rad, and (sin, cos).
+pub(super) type Tangent<S> = (S, (S, S));
+
+/// A control sample, (sin, cos) of its heading, and the path tangent there.
+pub(super) type SampleAndTangent<S> = ((ControlSample<S>, (S, S)), Tangent<S>);
+
 /// [`control_sample_at`] and the path tangent there: its angle (rad) and (sin, cos), in the
 /// direction of travel. Forward that is the sample's heading; in reverse the body's heading is
 /// the tangent's plus pi, and the tangent is what a nearby step's heading is carried from.
@@ -416,7 +422,7 @@ pub(super) fn control_sample_and_tangent_at<S: Real>(
     s0: S,
     gear: Gear,
     carried: impl FnOnce((S, S)) -> Option<S>,
-) -> ((ControlSample<S>, (S, S)), (S, (S, S))) {
+) -> SampleAndTangent<S> {
     let u = curve.u_at_arc_length_approx(m.s);
     let (p, heading) = curve.eval_with_heading_from(u, carried);
     let tangent = (p.theta, heading);
