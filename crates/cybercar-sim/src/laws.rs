@@ -456,20 +456,21 @@ where
 
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
-        if i.reference.gear().is_reverse() {
-            // The law in the travel frame: the tracked point of the car turned by pi (Stanley's
-            // front axle lies behind the rear axle), the path point as it is.
-            let car = travel_input(&i.car_input());
-            let (x, y) = self.law.tracked_point(&car.pose);
-            let point = self.tracker.update(i.t, x, y);
-            let o = self.law.step(&L::input(&car, point), i.dt);
-            return backwards(commands(&o, terms, car.reference.v));
-        }
-        let (x, y) = self.law.tracked_point(&i.pose);
-        let point = self.tracker.update(i.t, x, y);
+        // One call of the law for both gears (inlined once). In reverse the law runs in the
+        // travel frame: the tracked point of the car turned by pi (Stanley's front axle lies
+        // behind the rear axle), the path point as it is.
+        let reverse = i.reference.gear().is_reverse();
         let car = i.car_input();
+        let car = if reverse { travel_input(&car) } else { car };
+        let (x, y) = self.law.tracked_point(&car.pose);
+        let point = self.tracker.update(i.t, x, y);
         let o = self.law.step(&L::input(&car, point), i.dt);
-        commands(&o, terms, car.reference.v)
+        let command = commands(&o, terms, car.reference.v);
+        if reverse {
+            backwards(command)
+        } else {
+            command
+        }
     }
 
     fn reverses(&self) -> bool {
@@ -517,25 +518,25 @@ where
 
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
-        if i.reference.gear().is_reverse() {
-            // The law in the travel frame: the goal ahead along the direction of travel (behind
-            // the car), at the look-ahead of the travel speed -v.
-            let foot = self.rear.update(i.t, i.pose.x, i.pose.y);
-            let goal = self
-                .path
-                .point_at((foot.s + self.law.goal_distance(-i.speed)).min(self.rear.leg_end_s()));
-            let car = travel_input(&i.car_input());
-            let o = self.law.step(&L::input(&car, foot, goal), i.dt);
-            return backwards(commands(&o, terms, car.reference.v));
-        }
+        // One call of the law for both gears (inlined once). In reverse the law runs in the
+        // travel frame: the goal ahead along the direction of travel (behind the car), at the
+        // look-ahead of the travel speed -v.
+        let reverse = i.reference.gear().is_reverse();
         let foot = self.rear.update(i.t, i.pose.x, i.pose.y);
+        let travel_speed = if reverse { -i.speed } else { i.speed };
         // The goal stays on the current leg: past a cusp the path runs the other way.
         let goal = self
             .path
-            .point_at((foot.s + self.law.goal_distance(i.speed)).min(self.rear.leg_end_s()));
+            .point_at((foot.s + self.law.goal_distance(travel_speed)).min(self.rear.leg_end_s()));
         let car = i.car_input();
+        let car = if reverse { travel_input(&car) } else { car };
         let o = self.law.step(&L::input(&car, foot, goal), i.dt);
-        commands(&o, terms, car.reference.v)
+        let command = commands(&o, terms, car.reference.v);
+        if reverse {
+            backwards(command)
+        } else {
+            command
+        }
     }
 
     fn reverses(&self) -> bool {
@@ -588,25 +589,34 @@ where
 
     #[inline]
     fn step(&mut self, i: &mut CarLawInput<'_, '_, '_>, terms: Option<&mut [f64]>) -> CarCommand {
-        if i.reference.gear().is_reverse() {
-            // The law in the travel frame: the control point of Eq. 31 `look_ahead` m along the
-            // heading + pi, behind the rear axle; the planned motion along the travel (-v, -a).
-            let (s, c) = i.heading_trig;
-            let cp = control_point_rotated(&travel_pose(&i.pose), (-s, -c), self.look_ahead);
-            let point = self.tracker.update(i.t, cp.x, cp.y);
-            let (v, accel) = i.reference.motion();
-            let measured = travel_measured(&i.measured(self.tracker.last().heading_trig));
-            let o = self.law.step(&L::input(point, -accel, &measured), i.dt);
-            return backwards(commands(&o, terms, -v));
-        }
+        // One call of the law for both gears (inlined once). In reverse the law runs in the
+        // travel frame: the control point of Eq. 31 `look_ahead` m along the heading + pi,
+        // behind the rear axle, and the planned motion along the travel (-v, -a).
+        let reverse = i.reference.gear().is_reverse();
+        let (s, c) = i.heading_trig;
+        let (pose, trig) = if reverse {
+            (travel_pose(&i.pose), (-s, -c))
+        } else {
+            (i.pose, (s, c))
+        };
         // The control point (Eq. 31) from the measured heading's sin and cos the loop has.
-        let cp = control_point_rotated(&i.pose, i.heading_trig, self.look_ahead);
+        let cp = control_point_rotated(&pose, trig, self.look_ahead);
         let point = self.tracker.update(i.t, cp.x, cp.y);
         let (v, accel) = i.reference.motion();
         // The desired heading's trig is the tracked path point's; no reference sample is taken.
         let measured = i.measured(self.tracker.last().heading_trig);
+        let (measured, accel, v) = if reverse {
+            (travel_measured(&measured), -accel, -v)
+        } else {
+            (measured, accel, v)
+        };
         let o = self.law.step(&L::input(point, accel, &measured), i.dt);
-        commands(&o, terms, v)
+        let command = commands(&o, terms, v);
+        if reverse {
+            backwards(command)
+        } else {
+            command
+        }
     }
 
     fn metric_frame(&self) -> MetricFrame {

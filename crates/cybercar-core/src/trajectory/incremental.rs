@@ -85,6 +85,9 @@ pub struct IncrementalReference<'a, S> {
     /// The anchor's path tangent in the direction of travel (angle, rad, and its (sin, cos)),
     /// once the block needed it: what the block's headings are carried from.
     anchor_heading: Option<(S, (S, S))>,
+    /// Whether some segment is driven in reverse (otherwise every step is forward, with no
+    /// need to find its segment).
+    reverses: bool,
 }
 
 /// The exact state at a block's first step.
@@ -127,6 +130,7 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
             diffs: (S::zero(), S::zero(), S::zero()),
             steady: (S::zero(), S::zero(), S::zero()),
             anchor_heading: None,
+            reverses: traj.plans.iter().any(|p| p.gear.is_reverse()),
         }
     }
 
@@ -213,6 +217,9 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     /// The gear at step `k`.
     #[inline]
     pub fn gear_at(&mut self, k: u64) -> Gear {
+        if !self.reverses {
+            return Gear::Forward;
+        }
         self.seek(k);
         self.gear()
     }
