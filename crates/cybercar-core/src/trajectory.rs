@@ -364,7 +364,7 @@ impl<'a, S: Real> TrajectoryRef<'a, S> {
         let Some((m, curve, s0, gear)) = self.local_with_gear(k, t) else {
             return (ControlSample::default(), (S::zero(), S::one()));
         };
-        incremental::control_sample_at(t, m, curve, s0, gear, |_| None)
+        incremental::control_sample_and_tangent_at(t, m, curve, s0, gear, |_| None).0
     }
 
     /// [`control_sample_segment`](Self::control_sample_segment) and the path tangent there in

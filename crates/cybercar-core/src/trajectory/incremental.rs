@@ -205,13 +205,14 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
         // Carried in a scalar that resolves 1 + 1e-12 (f64): f32 and fixed point would round
         // the turn by more than their atan2's own error.
         let carry = S::from_f64(1.0 + 1e-12) > S::one();
-        control_sample_at(t, m, curve, s0, self.gear(), |to| {
+        control_sample_and_tangent_at(t, m, curve, s0, self.gear(), |to| {
             if carry {
                 turned_heading(from.0, from.1, to)
             } else {
                 None
             }
         })
+        .0
     }
 
     /// The gear at step `k`.
@@ -397,30 +398,18 @@ impl<'a, S: Real> IncrementalReference<'a, S> {
     }
 }
 
-/// The control sample at `t` s from the segment-local motion `m` on `curve` (starting at arc
-/// length `s0`, m) in `gear`, the heading angle from `carried` (`None`: atan2 of the tangent):
-/// the one assembly of [`TrajectoryRef`]'s samples and the incremental ones.
-#[inline(always)]
-pub(super) fn control_sample_at<S: Real>(
-    t: S,
-    m: Motion<S>,
-    curve: &QuinticSegment<S>,
-    s0: S,
-    gear: Gear,
-    carried: impl FnOnce((S, S)) -> Option<S>,
-) -> (ControlSample<S>, (S, S)) {
-    control_sample_and_tangent_at(t, m, curve, s0, gear, carried).0
-}
-
 /// A path tangent: its angle, rad, and (sin, cos).
 pub(super) type Tangent<S> = (S, (S, S));
 
 /// A control sample, (sin, cos) of its heading, and the path tangent there.
 pub(super) type SampleAndTangent<S> = ((ControlSample<S>, (S, S)), Tangent<S>);
 
-/// [`control_sample_at`] and the path tangent there: its angle (rad) and (sin, cos), in the
-/// direction of travel. Forward that is the sample's heading; in reverse the body's heading is
-/// the tangent's plus pi, and the tangent is what a nearby step's heading is carried from.
+/// The control sample at `t` s from the segment-local motion `m` on `curve` (starting at arc
+/// length `s0`, m) in `gear`, the heading angle from `carried` (`None`: atan2 of the tangent),
+/// with the path tangent there: its angle (rad) and (sin, cos), in the direction of travel. The
+/// one assembly of [`TrajectoryRef`]'s samples and the incremental ones. Forward the tangent is
+/// the sample's heading; in reverse the body's heading is the tangent's plus pi, and the tangent
+/// is what a nearby step's heading is carried from.
 #[inline(always)]
 pub(super) fn control_sample_and_tangent_at<S: Real>(
     t: S,
