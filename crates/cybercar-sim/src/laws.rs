@@ -329,13 +329,17 @@ fn commands<O: CarCommands<f64> + LawOutput<f64>>(
     }
 }
 
-/// A command of the travel frame ([`cybercar_core::control::reverse`]) as the car's: speed and
-/// wheel angle negated.
+/// A command of the travel frame ([`cybercar_core::control::reverse`]) as the car's: in
+/// `reverse`, speed and wheel angle negated; forward, as it is.
 #[inline]
-fn backwards(c: CarCommand) -> CarCommand {
-    CarCommand {
-        steering: -c.steering,
-        speed: -c.speed,
+fn from_travel_frame(c: CarCommand, reverse: bool) -> CarCommand {
+    if reverse {
+        CarCommand {
+            steering: -c.steering,
+            speed: -c.speed,
+        }
+    } else {
+        c
     }
 }
 
@@ -465,12 +469,7 @@ where
         let (x, y) = self.law.tracked_point(&car.pose);
         let point = self.tracker.update(i.t, x, y);
         let o = self.law.step(&L::input(&car, point), i.dt);
-        let command = commands(&o, terms, car.reference.v);
-        if reverse {
-            backwards(command)
-        } else {
-            command
-        }
+        from_travel_frame(commands(&o, terms, car.reference.v), reverse)
     }
 
     fn reverses(&self) -> bool {
@@ -531,12 +530,7 @@ where
         let car = i.car_input();
         let car = if reverse { travel_input(&car) } else { car };
         let o = self.law.step(&L::input(&car, foot, goal), i.dt);
-        let command = commands(&o, terms, car.reference.v);
-        if reverse {
-            backwards(command)
-        } else {
-            command
-        }
+        from_travel_frame(commands(&o, terms, car.reference.v), reverse)
     }
 
     fn reverses(&self) -> bool {
@@ -611,12 +605,7 @@ where
             (measured, accel, v)
         };
         let o = self.law.step(&L::input(point, accel, &measured), i.dt);
-        let command = commands(&o, terms, v);
-        if reverse {
-            backwards(command)
-        } else {
-            command
-        }
+        from_travel_frame(commands(&o, terms, v), reverse)
     }
 
     fn metric_frame(&self) -> MetricFrame {
